@@ -1,0 +1,205 @@
+//! The outline conic of a projected ellipsoid and the pixel rows and columns it spans.
+//!
+//! Pixel `(col, row)` has its centre at `(col, row)` and is inside when `p^T C p > 0`. Span
+//! endpoints come from the row's (or column's) quadratic and are then checked against that
+//! same per-pixel test, so a span holds exactly the pixels the per-pixel reference calls inside.
+
+use glam::{DMat3, DVec3};
+
+/// `F(u, v) = a u^2 + 2 b u v + c v^2 + 2 d u + 2 e v + f`, inside where `F > 0`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Conic {
+    a: f64,
+    b: f64,
+    c: f64,
+    d: f64,
+    e: f64,
+    f: f64,
+}
+
+/// The inside pixels of one image row: columns `first_col..=last_col` (not clipped to the image).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RowSpan {
+    /// Image row.
+    pub row: i32,
+    /// First inside column (its left neighbour is outside).
+    pub first_col: i32,
+    /// Last inside column (its right neighbour is outside).
+    pub last_col: i32,
+}
+
+/// The inside pixels of one image column: rows `first_row..=last_row` (not clipped to the image).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ColumnSpan {
+    /// Image column.
+    pub col: i32,
+    /// First inside row.
+    pub first_row: i32,
+    /// Last inside row.
+    pub last_row: i32,
+}
+
+/// How far a root-derived endpoint may be corrected by the per-pixel check (rounding only).
+const MAX_FIX_STEPS: i32 = 3;
+
+impl Conic {
+    /// From a symmetric 3x3 matrix.
+    pub fn from_matrix(m: DMat3) -> Self {
+        Self {
+            a: m.x_axis.x,
+            b: 0.5 * (m.y_axis.x + m.x_axis.y),
+            c: m.y_axis.y,
+            d: 0.5 * (m.z_axis.x + m.x_axis.z),
+            e: 0.5 * (m.z_axis.y + m.y_axis.z),
+            f: m.z_axis.z,
+        }
+    }
+
+    /// The symmetric matrix.
+    pub fn matrix(&self) -> DMat3 {
+        DMat3::from_cols(
+            DVec3::new(self.a, self.b, self.d),
+            DVec3::new(self.b, self.c, self.e),
+            DVec3::new(self.d, self.e, self.f),
+        )
+    }
+
+    /// `p^T C p` at `(u, v)`.
+    pub fn value(&self, u: f64, v: f64) -> f64 {
+        self.a * u * u + 2.0 * self.b * u * v + self.c * v * v + 2.0 * self.d * u + 2.0 * self.e * v + self.f
+    }
+
+    /// The per-pixel reference test (the thesis's solve for every pixel).
+    pub fn is_inside(&self, col: i32, row: i32) -> bool {
+        self.value(f64::from(col), f64::from(row)) > 0.0
+    }
+
+    /// A bounded, non-empty ellipse (what the outline of an ellipsoid in front of the camera is).
+    pub fn is_ellipse(&self) -> bool {
+        self.a < 0.0 && self.a * self.c - self.b * self.b > 0.0
+    }
+
+    /// The centre of the ellipse, pixels.
+    pub fn centre(&self) -> Option<(f64, f64)> {
+        let det = self.a * self.c - self.b * self.b;
+        if det == 0.0 {
+            return None;
+        }
+        let u = (self.b * self.e - self.c * self.d) / det;
+        let v = (self.b * self.d - self.a * self.e) / det;
+        Some((u, v))
+    }
+
+    /// Real `v` range where some `u` is inside (the ellipse's top and bottom).
+    pub fn row_extent(&self) -> Option<(f64, f64)> {
+        // disc_u(v)/4 = (b^2 - a c) v^2 + 2 (b d - a e) v + (d^2 - a f)
+        extent(self.b * self.b - self.a * self.c, self.b * self.d - self.a * self.e, self.d * self.d - self.a * self.f)
+    }
+
+    /// Real `u` range where some `v` is inside.
+    pub fn column_extent(&self) -> Option<(f64, f64)> {
+        extent(self.b * self.b - self.a * self.c, self.b * self.e - self.c * self.d, self.e * self.e - self.c * self.f)
+    }
+
+    /// The real roots `u1 <= u2` of `F(u, v) = 0` on row `v`.
+    pub fn row_roots(&self, v: f64) -> Option<(f64, f64)> {
+        roots(self.a, 2.0 * (self.b * v + self.d), self.c * v * v + 2.0 * self.e * v + self.f)
+    }
+
+    /// The real roots `v1 <= v2` of `F(u, v) = 0` on column `u`.
+    pub fn column_roots(&self, u: f64) -> Option<(f64, f64)> {
+        roots(self.c, 2.0 * (self.b * u + self.e), self.a * u * u + 2.0 * self.d * u + self.f)
+    }
+
+    /// The inside columns of row `row`, exactly as the per-pixel test, or `None` if empty.
+    pub fn row_span(&self, row: i32) -> Option<RowSpan> {
+        let (u1, u2) = self.row_roots(f64::from(row))?;
+        let inside = |col: i32| self.is_inside(col, row);
+        let (first_col, last_col) = exact_interval(u1, u2, inside)?;
+        Some(RowSpan { row, first_col, last_col })
+    }
+
+    /// The inside rows of column `col`, exactly as the per-pixel test, or `None` if empty.
+    pub fn column_span(&self, col: i32) -> Option<ColumnSpan> {
+        let (v1, v2) = self.column_roots(f64::from(col))?;
+        let inside = |row: i32| self.is_inside(col, row);
+        let (first_row, last_row) = exact_interval(v1, v2, inside)?;
+        Some(ColumnSpan { col, first_row, last_row })
+    }
+
+    /// The rows in `0..height` the ellipse covers, each with its inside columns (unclipped).
+    pub fn row_spans(&self, height: u32) -> impl Iterator<Item = RowSpan> + '_ {
+        let (lo, hi) = clipped_range(self.row_extent(), height);
+        (lo..hi).filter_map(move |row| self.row_span(row))
+    }
+
+    /// The columns in `0..width` the ellipse covers, each with its inside rows (unclipped).
+    pub fn column_spans(&self, width: u32) -> impl Iterator<Item = ColumnSpan> + '_ {
+        let (lo, hi) = clipped_range(self.column_extent(), width);
+        (lo..hi).filter_map(move |col| self.column_span(col))
+    }
+}
+
+/// Roots of `alpha t^2 + 2 beta t + gamma`, where the quadratic is positive between them.
+fn extent(alpha: f64, beta: f64, gamma: f64) -> Option<(f64, f64)> {
+    if alpha >= 0.0 {
+        return None;
+    }
+    let disc = beta * beta - alpha * gamma;
+    if disc <= 0.0 {
+        return None;
+    }
+    let s = disc.sqrt();
+    let (t1, t2) = ((-beta + s) / alpha, (-beta - s) / alpha);
+    Some((t1.min(t2), t1.max(t2)))
+}
+
+/// Real roots of `a t^2 + b t + c` (ordered), numerically stable form.
+fn roots(a: f64, b: f64, c: f64) -> Option<(f64, f64)> {
+    let disc = b * b - 4.0 * a * c;
+    if a == 0.0 || disc <= 0.0 {
+        return None;
+    }
+    let q = -0.5 * (b + b.signum() * disc.sqrt());
+    let (t1, t2) = if q == 0.0 { (0.0, 0.0) } else { (q / a, c / q) };
+    Some((t1.min(t2), t1.max(t2)))
+}
+
+/// The integer interval strictly between the roots, corrected against the exact test.
+fn exact_interval(t1: f64, t2: f64, inside: impl Fn(i32) -> bool) -> Option<(i32, i32)> {
+    let limit = f64::from(i32::MAX / 2);
+    if !(t1.abs() < limit && t2.abs() < limit) {
+        return None;
+    }
+    let mut first = t1.floor() as i32 + 1;
+    let mut last = t2.ceil() as i32 - 1;
+    for _ in 0..MAX_FIX_STEPS {
+        if first <= last && !inside(first) {
+            first += 1;
+        } else if inside(first - 1) {
+            first -= 1;
+        } else {
+            break;
+        }
+    }
+    for _ in 0..MAX_FIX_STEPS {
+        if last >= first && !inside(last) {
+            last -= 1;
+        } else if inside(last + 1) {
+            last += 1;
+        } else {
+            break;
+        }
+    }
+    (first <= last).then_some((first, last))
+}
+
+/// Integer indices `lo..hi` within `0..size` covering a real extent (with a pixel of margin; the
+/// span functions drop the empty ones).
+fn clipped_range(extent: Option<(f64, f64)>, size: u32) -> (i32, i32) {
+    let Some((t1, t2)) = extent else { return (0, 0) };
+    let size = size.min(i32::MAX as u32) as i32;
+    let lo = (t1.floor() - 1.0).max(0.0).min(f64::from(size)) as i32;
+    let hi = (t2.ceil() + 2.0).max(0.0).min(f64::from(size)) as i32;
+    (lo, hi.max(lo))
+}

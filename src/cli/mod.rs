@@ -1,0 +1,32 @@
+//! Command-line definitions and dispatch.
+
+mod args;
+mod camera;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// Markerless head and hand tracking in a three-camera VR booth.
+#[derive(Debug, Parser)]
+#[command(name = "ww", version, about, propagate_version = true)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Camera model: project points, cast rays, triangulate, check a booth file.
+    #[command(subcommand)]
+    Camera(camera::CameraCommand),
+}
+
+impl Cli {
+    /// Runs the chosen subcommand. Errors are reported once, by `main`, with exit code 2.
+    pub fn run(self) -> anyhow::Result<ExitCode> {
+        match self.command {
+            Command::Camera(c) => c.run(),
+        }
+    }
+}
