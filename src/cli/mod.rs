@@ -2,6 +2,7 @@
 
 mod args;
 mod camera;
+mod sim;
 
 use std::process::ExitCode;
 
@@ -20,6 +21,9 @@ enum Command {
     /// Camera model: project points, cast rays, triangulate, check a booth file.
     #[command(subcommand)]
     Camera(camera::CameraCommand),
+    /// Synthetic booth: render frames, print ground truth, publish over Zenoh.
+    #[command(subcommand)]
+    Sim(sim::SimCommand),
 }
 
 impl Cli {
@@ -27,6 +31,7 @@ impl Cli {
     pub fn run(self) -> anyhow::Result<ExitCode> {
         match self.command {
             Command::Camera(c) => c.run(),
+            Command::Sim(c) => c.run(),
         }
     }
 }

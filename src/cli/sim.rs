@@ -1,0 +1,121 @@
+//! `ww sim ...`: the synthetic booth from the command line.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+use anyhow::{Context, bail};
+use clap::Subcommand;
+use ww_sim::{Sim, SimScratch, image};
+
+use super::args::BoothArg;
+
+#[derive(Debug, Subcommand)]
+pub enum SimCommand {
+    /// Render one camera frame to a PNG.
+    Render {
+        /// Scenario file.
+        #[arg(long)]
+        scenario: PathBuf,
+        /// Camera name from the booth file.
+        #[arg(long)]
+        camera: String,
+        /// Frame index (0-based).
+        #[arg(long)]
+        frame: u64,
+        /// Output PNG.
+        #[arg(long)]
+        out: PathBuf,
+        /// The booth without the person.
+        #[arg(long)]
+        empty: bool,
+        #[command(flatten)]
+        booth: BoothArg,
+    },
+    /// Print the ground truth of a frame as JSON (joints in mm, booth frame).
+    Truth {
+        /// Scenario file.
+        #[arg(long)]
+        scenario: PathBuf,
+        /// Frame index (0-based).
+        #[arg(long)]
+        frame: u64,
+        #[command(flatten)]
+        booth: BoothArg,
+    },
+    /// Render every frame of one camera as a PNG sequence.
+    Video {
+        /// Scenario file.
+        #[arg(long)]
+        scenario: PathBuf,
+        /// Camera name from the booth file.
+        #[arg(long)]
+        camera: String,
+        /// Output folder (created if missing).
+        #[arg(long)]
+        out: PathBuf,
+        #[command(flatten)]
+        booth: BoothArg,
+    },
+}
+
+fn load(booth: &BoothArg, scenario: &PathBuf) -> anyhow::Result<(ww_model::config::Booth, Sim)> {
+    let booth = booth.load()?;
+    let sim = Sim::load(&booth, scenario)?;
+    Ok((booth, sim))
+}
+
+fn check_frame(sim: &Sim, frame: u64) -> anyhow::Result<()> {
+    if frame >= sim.frame_count() {
+        bail!(
+            "--frame {frame} is past the end: {} has frames 0 to {} ({} s at {} fps)",
+            sim.scenario.path.display(),
+            sim.frame_count() - 1,
+            sim.scenario.file.duration_s,
+            sim.scenario.file.fps
+        );
+    }
+    Ok(())
+}
+
+impl SimCommand {
+    pub fn run(self) -> anyhow::Result<ExitCode> {
+        match self {
+            SimCommand::Render { scenario, camera, frame, out, empty, booth } => {
+                let (booth, sim) = load(&booth, &scenario)?;
+                check_frame(&sim, frame)?;
+                let cam = sim.camera_index(&camera, &booth)?;
+                let (w, h) = sim.frame_size(cam);
+                let mut rgb = vec![0; w * h * 3];
+                sim.render(cam, frame, !empty, &mut SimScratch::default(), &mut rgb);
+                image::write_png(&out, w as u32, h as u32, 3, &rgb)?;
+                println!("{}", out.display());
+            }
+            SimCommand::Truth { scenario, frame, booth } => {
+                let (_, sim) = load(&booth, &scenario)?;
+                check_frame(&sim, frame)?;
+                println!("{}", serde_json::to_string_pretty(&sim.truth(frame))?);
+            }
+            SimCommand::Video { scenario, camera, out, booth } => {
+                let (booth, sim) = load(&booth, &scenario)?;
+                let cam = sim.camera_index(&camera, &booth)?;
+                std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
+                let (w, h) = sim.frame_size(cam);
+                let mut rgb = vec![0; w * h * 3];
+                let mut scratch = SimScratch::default();
+                let n = sim.frame_count();
+                let start = Instant::now();
+                for frame in 0..n {
+                    sim.render(cam, frame, true, &mut scratch, &mut rgb);
+                    image::write_png(&out.join(format!("frame_{frame:05}.png")), w as u32, h as u32, 3, &rgb)?;
+                    if frame % 30 == 29 || frame + 1 == n {
+                        eprint!("\r{camera}: {}/{n} frames ({:.1} s)", frame + 1, start.elapsed().as_secs_f64());
+                    }
+                }
+                eprintln!();
+                println!("{} frames in {}", n, out.display());
+            }
+        }
+        Ok(ExitCode::SUCCESS)
+    }
+}
