@@ -1,5 +1,7 @@
 //! `ww camera ...` as a user runs it: outputs, exit codes, error messages.
 
+#![allow(clippy::unwrap_used)] // tests unwrap: a failure is the assertion
+
 use std::process::{Command, Output};
 
 fn ww(args: &[&str]) -> Output {

@@ -7,12 +7,15 @@
 //! - [`quat`]: quaternion helpers of the transition function.
 //! - [`config`]: the booth file, config/booth.toml, parsed and validated.
 //! - [`rng`]: a seeded generator shared by the sim and the tracker.
+//! - [`keys`]: every Zenoh key expression; [`wire`]: versioned postcard payloads.
 //!
 //! Frames and units are in the names: `camera_from_world`, `_mm`, `_px`, `_rad`.
 
 pub mod body;
 pub mod camera;
 pub mod config;
+pub mod keys;
 pub mod quadric;
 pub mod quat;
 pub mod rng;
+pub mod wire;

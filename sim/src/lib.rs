@@ -8,6 +8,7 @@
 
 pub mod image;
 pub mod motion;
+pub mod publish;
 pub mod render;
 pub mod scenario;
 pub mod subject;
@@ -150,7 +151,14 @@ impl Sim {
     }
 
     /// Renders one camera's frame (RGB, `width * height * 3` bytes) with or without the person.
-    pub fn render(&self, camera: usize, frame: u64, with_person: bool, scratch: &mut SimScratch, out: &mut [u8]) -> RenderStats {
+    pub fn render(
+        &self,
+        camera: usize,
+        frame: u64,
+        with_person: bool,
+        scratch: &mut SimScratch,
+        out: &mut [u8],
+    ) -> RenderStats {
         if with_person {
             render::person::build(&self.skeleton(frame), &self.dims, &self.scenario.file.subject, &mut scratch.prims);
         } else {

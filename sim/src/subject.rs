@@ -180,7 +180,8 @@ impl Skeleton {
             let (upper, fore) = (arm.upper.normalize(), arm.fore.normalize());
             shoulders[i] = neck
                 + torso_rotation
-                    * (side.rest_direction() * (0.5 * dims.shoulder_width_mm) - DVec3::new(0.0, dims.shoulder_drop_mm, 0.0));
+                    * (side.rest_direction() * (0.5 * dims.shoulder_width_mm)
+                        - DVec3::new(0.0, dims.shoulder_drop_mm, 0.0));
             elbows[i] = shoulders[i] + upper * dims.upper_arm_mm;
             wrists[i] = elbows[i] + fore * dims.forearm_mm;
             palms[i] = wrists[i] + fore * (0.5 * dims.hand_mm);

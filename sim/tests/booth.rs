@@ -1,6 +1,8 @@
 //! The synthetic booth end to end: ground truth against rendered pixels, determinism, and the
 //! BVH and CSV importers on the shipped files.
 
+#![allow(clippy::unwrap_used)] // tests unwrap: a failure is the assertion
+
 use std::path::{Path, PathBuf};
 
 use glam::DVec2;
@@ -84,7 +86,8 @@ fn noise_has_the_scenarios_sigma() {
     let s = sim("gestures.toml");
     let (a, b) = (render(&s, 1, 10, false), render(&s, 1, 11, false));
     // The difference of two frames has twice the variance of one frame's noise, plus flicker.
-    let diffs: Vec<f64> = a.iter().zip(&b).filter(|(x, _)| **x > 20 && **x < 235).map(|(x, y)| f64::from(*x) - f64::from(*y)).collect();
+    let diffs: Vec<f64> =
+        a.iter().zip(&b).filter(|(x, _)| **x > 20 && **x < 235).map(|(x, y)| f64::from(*x) - f64::from(*y)).collect();
     let mean = diffs.iter().sum::<f64>() / diffs.len() as f64;
     let var = diffs.iter().map(|d| (d - mean).powi(2)).sum::<f64>() / diffs.len() as f64;
     let sigma = (var / 2.0).sqrt();
@@ -119,7 +122,11 @@ fn csv_import_of_the_same_clip_matches_the_bvh() {
             let (sa, ea, pa) = a.arm(side);
             let (sb, eb, pb) = b.arm(side);
             let angle = |u: glam::DVec3, v: glam::DVec3| u.angle_between(v).to_degrees();
-            assert!(angle(ea - sa, eb - sb) < 3.0, "frame {frame} {side:?} upper arm {:.1} deg", angle(ea - sa, eb - sb));
+            assert!(
+                angle(ea - sa, eb - sb) < 3.0,
+                "frame {frame} {side:?} upper arm {:.1} deg",
+                angle(ea - sa, eb - sb)
+            );
             assert!(angle(pa - ea, pb - eb) < 3.0, "frame {frame} {side:?} forearm");
         }
         let flat = |p: glam::DVec3| DVec2::new(p.x, p.z);

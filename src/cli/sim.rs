@@ -6,6 +6,7 @@ use std::time::Instant;
 
 use anyhow::{Context, bail};
 use clap::Subcommand;
+use ww_sim::publish::{Pacing, PublishOptions, publish};
 use ww_sim::{Sim, SimScratch, image};
 
 use super::args::BoothArg;
@@ -43,6 +44,37 @@ pub enum SimCommand {
         #[command(flatten)]
         booth: BoothArg,
     },
+    /// Publish every camera's raw frames and the ground truth over Zenoh.
+    Publish {
+        /// Scenario file.
+        #[arg(long)]
+        scenario: PathBuf,
+        /// Pace at the scenario's frame rate, skipping frames when behind (the default).
+        #[arg(long, conflicts_with = "lockstep")]
+        realtime: bool,
+        /// Publish each frame once the consumers (tracker, else agents) processed the last.
+        #[arg(long)]
+        lockstep: bool,
+        /// Start again from frame 0 at the end.
+        #[arg(long)]
+        repeat: bool,
+        /// Stop after this many frames.
+        #[arg(long)]
+        frames: Option<u64>,
+        /// Wait for this many camera agents before the first frame.
+        #[arg(long, default_value_t = 0)]
+        wait_agents: usize,
+        /// Wait for the tracker before the first frame.
+        #[arg(long)]
+        wait_tracker: bool,
+        /// Lockstep: longest wait for the consumers per frame, ms.
+        #[arg(long, default_value_t = 2000)]
+        ack_timeout_ms: u64,
+        #[command(flatten)]
+        booth: BoothArg,
+        #[command(flatten)]
+        zenoh: ww_net::ZenohArgs,
+    },
     /// Render every frame of one camera as a PNG sequence.
     Video {
         /// Scenario file.
@@ -59,7 +91,7 @@ pub enum SimCommand {
     },
 }
 
-fn load(booth: &BoothArg, scenario: &PathBuf) -> anyhow::Result<(ww_model::config::Booth, Sim)> {
+fn load(booth: &BoothArg, scenario: &std::path::Path) -> anyhow::Result<(ww_model::config::Booth, Sim)> {
     let booth = booth.load()?;
     let sim = Sim::load(&booth, scenario)?;
     Ok((booth, sim))
@@ -95,6 +127,50 @@ impl SimCommand {
                 let (_, sim) = load(&booth, &scenario)?;
                 check_frame(&sim, frame)?;
                 println!("{}", serde_json::to_string_pretty(&sim.truth(frame))?);
+            }
+            SimCommand::Publish {
+                scenario,
+                realtime: _,
+                lockstep,
+                repeat,
+                frames,
+                wait_agents,
+                wait_tracker,
+                ack_timeout_ms,
+                booth,
+                zenoh,
+            } => {
+                let (_, sim) = load(&booth, &scenario)?;
+                let keys = zenoh.keys()?;
+                let session = zenoh::Wait::wait(zenoh::open(zenoh.zenoh_config()?)).map_err(|e| {
+                    anyhow::anyhow!("cannot open a zenoh session (connect {}): {e}", zenoh.endpoints().join(", "))
+                })?;
+                let opts = PublishOptions {
+                    pacing: if lockstep { Pacing::Lockstep } else { Pacing::Realtime },
+                    repeat,
+                    max_frames: frames,
+                    ack_timeout: std::time::Duration::from_millis(ack_timeout_ms),
+                    progress: true,
+                    wait_agents,
+                    wait_tracker,
+                };
+                let stop = ww_net::stop_on_signal();
+                eprintln!(
+                    "sim: publishing {} ({} frames at {} fps) on {}/cam/*/raw",
+                    sim.scenario.file.name,
+                    sim.frame_count(),
+                    sim.scenario.file.fps,
+                    keys.prefix()
+                );
+                let report = publish(&sim, &session, &keys, &opts, &stop)?;
+                println!(
+                    "published {} frames in {:.1} s ({:.1} fps), {} skipped, {} lockstep stalls",
+                    report.frames,
+                    report.elapsed_s,
+                    report.frames as f64 / report.elapsed_s.max(1e-9),
+                    report.skipped,
+                    report.stalls
+                );
             }
             SimCommand::Video { scenario, camera, out, booth } => {
                 let (booth, sim) = load(&booth, &scenario)?;

@@ -194,9 +194,10 @@ impl Bvh {
     pub fn tracks(&self, map: &BTreeMap<SemanticJoint, String>) -> Result<JointTrack, String> {
         let mut index = [None; SEMANTIC_JOINTS];
         for (joint, name) in map {
-            let i = self.joints.iter().position(|j| &j.name == name).ok_or_else(|| {
-                format!("joint {:?} maps to {name:?}, which the clip does not have", joint.name())
-            })?;
+            let i =
+                self.joints.iter().position(|j| &j.name == name).ok_or_else(|| {
+                    format!("joint {:?} maps to {name:?}, which the clip does not have", joint.name())
+                })?;
             index[joint.index()] = Some(i);
         }
         let frames = (0..self.frame_count)
@@ -318,6 +319,9 @@ Frame Time: 0.5
         let e = Bvh::parse(&short, Path::new("x.bvh")).unwrap_err().to_string();
         assert!(e.contains("ends before 2 frames of 9 channels"), "{e}");
         let nan = SMALL.replace("Frame Time: 0.5", "Frame Time: abc");
-        assert_eq!(Bvh::parse(&nan, Path::new("x.bvh")).unwrap_err().to_string(), "x.bvh:18: expected a number, found \"abc\"");
+        assert_eq!(
+            Bvh::parse(&nan, Path::new("x.bvh")).unwrap_err().to_string(),
+            "x.bvh:18: expected a number, found \"abc\""
+        );
     }
 }

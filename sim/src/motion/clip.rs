@@ -255,7 +255,10 @@ impl ClipMotion {
             yaw_rad,
             torso_dir: if get(J::Hips).is_some() { dir(J::Hips, J::Neck, DVec3::Y) } else { DVec3::Y },
             head_dir: dir(J::Neck, J::Head, DVec3::Y),
-            arms: [arm(J::LeftShoulder, J::LeftElbow, J::LeftWrist), arm(J::RightShoulder, J::RightElbow, J::RightWrist)],
+            arms: [
+                arm(J::LeftShoulder, J::LeftElbow, J::LeftWrist),
+                arm(J::RightShoulder, J::RightElbow, J::RightWrist),
+            ],
             legs: [leg(J::LeftHip, J::LeftKnee, J::LeftAnkle), leg(J::RightHip, J::RightKnee, J::RightAnkle)],
             pelvis_raise_mm: 0.0,
         }

@@ -7,7 +7,7 @@ use glam::DVec3;
 use thiserror::Error;
 
 use super::clip::{JointTrack, SEMANTIC_JOINTS, SemanticJoint};
-use crate::scenario::{UpAxis, Units};
+use crate::scenario::{Units, UpAxis};
 
 /// A CSV file that cannot be used.
 #[derive(Debug, Error)]
@@ -55,10 +55,14 @@ pub fn load(path: &Path, units: Units, up: UpAxis) -> Result<JointTrack, CsvErro
 pub fn parse(text: &str, path: &Path, units: Units, up: UpAxis) -> Result<JointTrack, CsvError> {
     let err = |line: usize, problem: String| CsvError::Line { path: path.to_owned(), line, problem };
     let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'));
-    let (header_line, header) = lines.next().ok_or_else(|| err(1, "the file is empty; expected a header line".into()))?;
+    let (header_line, header) =
+        lines.next().ok_or_else(|| err(1, "the file is empty; expected a header line".into()))?;
     let columns: Vec<&str> = header.split(',').map(str::trim).collect();
     if columns.first() != Some(&"t_s") {
-        return Err(err(header_line + 1, format!("the first column must be t_s, found {:?}", columns.first().unwrap_or(&""))));
+        return Err(err(
+            header_line + 1,
+            format!("the first column must be t_s, found {:?}", columns.first().unwrap_or(&"")),
+        ));
     }
     let mut index = Vec::new();
     for (name, joint) in REQUIRED {
@@ -82,15 +86,15 @@ pub fn parse(text: &str, path: &Path, units: Units, up: UpAxis) -> Result<JointT
             return Err(err(n, format!("{} values, but the header has {} columns", cells.len(), columns.len())));
         }
         let num = |c: usize| -> Result<f64, CsvError> {
-            cells[c].parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| {
-                err(n, format!("column {} is {:?}, not a number", columns[c], cells[c]))
-            })
+            cells[c]
+                .parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| err(n, format!("column {} is {:?}, not a number", columns[c], cells[c])))
         };
         let t = num(0)?;
-        if let Some(&prev) = times_s.last() {
-            if t <= prev {
-                return Err(err(n, format!("t_s {t} is not after the previous row's {prev}")));
-            }
+        if let Some(&prev) = times_s.last().filter(|&&prev| t <= prev) {
+            return Err(err(n, format!("t_s {t} is not after the previous row's {prev}")));
         }
         let mut frame = [None; SEMANTIC_JOINTS];
         for (joint, axes) in &index {
@@ -115,7 +119,16 @@ mod tests {
 
     fn header() -> String {
         let mut h = vec!["t_s".to_owned()];
-        for j in ["head", "neck", "left_shoulder", "left_elbow", "left_wrist", "right_shoulder", "right_elbow", "right_wrist"] {
+        for j in [
+            "head",
+            "neck",
+            "left_shoulder",
+            "left_elbow",
+            "left_wrist",
+            "right_shoulder",
+            "right_elbow",
+            "right_wrist",
+        ] {
             for a in ["x", "y", "z"] {
                 h.push(format!("{j}_{a}"));
             }

@@ -39,8 +39,14 @@ impl KeyframeMotion {
         let heads = frames.iter().map(|k| k.head_mm.map(v)).collect::<Option<Vec<_>>>();
         Self {
             times: frames.iter().map(|k| k.t_s).collect(),
-            elbows: [frames.iter().map(|k| v(k.left_elbow_mm)).collect(), frames.iter().map(|k| v(k.right_elbow_mm)).collect()],
-            palms: [frames.iter().map(|k| v(k.left_palm_mm)).collect(), frames.iter().map(|k| v(k.right_palm_mm)).collect()],
+            elbows: [
+                frames.iter().map(|k| v(k.left_elbow_mm)).collect(),
+                frames.iter().map(|k| v(k.right_elbow_mm)).collect(),
+            ],
+            palms: [
+                frames.iter().map(|k| v(k.left_palm_mm)).collect(),
+                frames.iter().map(|k| v(k.right_palm_mm)).collect(),
+            ],
             heads,
             roots,
             yaw_rad: subject.yaw_deg.to_radians(),

@@ -60,15 +60,17 @@ impl Motion {
             MotionSpec::Bvh { path, joint_map: map, scale, offset_mm, yaw_deg, start_s } => {
                 let file = scenario.resolve(path);
                 let bvh = Bvh::load(&file)?;
-                let map = joint_map(map).map_err(|problem| MotionError::JointMap {
-                    path: scenario.path.display().to_string(),
-                    problem,
-                })?;
+                let map = joint_map(map)
+                    .map_err(|problem| MotionError::JointMap { path: scenario.path.display().to_string(), problem })?;
                 let tracks = bvh.tracks(&map).map_err(|problem| MotionError::JointMap {
                     path: scenario.path.display().to_string(),
                     problem: format!("{problem} (clip {})", file.display()),
                 })?;
-                let placement = clip::Placement { scale: *scale, offset_mm: DVec3::from_array(*offset_mm), yaw_rad: yaw_deg.to_radians() };
+                let placement = clip::Placement {
+                    scale: *scale,
+                    offset_mm: DVec3::from_array(*offset_mm),
+                    yaw_rad: yaw_deg.to_radians(),
+                };
                 Motion::Clip(ClipMotion::new(tracks, placement, *start_s))
             }
             MotionSpec::Csv { path, units, up, scale, offset_mm, yaw_deg } => {
@@ -99,7 +101,8 @@ pub(crate) fn standing_shoulders(dims: &SubjectDims, root: DVec3, yaw: f64) -> [
     let neck = DVec3::new(root.x, dims.standing_pelvis_mm() + dims.torso_mm, root.z);
     let turn = yaw_rotation(yaw);
     [ww_model::body::Side::Left, ww_model::body::Side::Right].map(|side| {
-        neck + turn * (side.rest_direction() * (0.5 * dims.shoulder_width_mm) - DVec3::new(0.0, dims.shoulder_drop_mm, 0.0))
+        neck + turn
+            * (side.rest_direction() * (0.5 * dims.shoulder_width_mm) - DVec3::new(0.0, dims.shoulder_drop_mm, 0.0))
     })
 }
 

@@ -53,10 +53,7 @@ impl ScriptMotion {
 
     /// The body at time `t_s` (before the first step: its start; after the last: its end).
     pub fn state_at(&self, t_s: f64) -> BodyState {
-        let k = match self.starts.iter().rposition(|&s| s <= t_s) {
-            Some(k) => k,
-            None => 0,
-        };
+        let k = self.starts.iter().rposition(|&s| s <= t_s).unwrap_or_default();
         let tau = (t_s - self.starts[k]).clamp(0.0, self.steps[k].seconds());
         let (root, yaw, legs) = self.root_at(k, tau);
         let arms = self.arms_blended(k, tau, root, yaw);
@@ -83,7 +80,9 @@ impl ScriptMotion {
                 let dir = (to - root).normalize_or(DVec3::NEG_Z);
                 (pos, yaw, gait(dir, tau, envelope(tau, secs)))
             }
-            Step::Turn { yaw_deg, .. } => (root, yaw + (yaw_deg.to_radians() - yaw) * smootherstep(tau / secs), [LegDirs::STRAIGHT; 2]),
+            Step::Turn { yaw_deg, .. } => {
+                (root, yaw + (yaw_deg.to_radians() - yaw) * smootherstep(tau / secs), [LegDirs::STRAIGHT; 2])
+            }
             _ => (root, yaw, [LegDirs::STRAIGHT; 2]),
         }
     }
@@ -130,7 +129,9 @@ impl ScriptMotion {
                     Arm::Left => Side::Left,
                     Arm::Right => Side::Right,
                 };
-                both(&|s| if s == still_side { held[side_index(s)] } else { self.arm_action(*other, s, tau, root, yaw) })
+                both(&|s| {
+                    if s == still_side { held[side_index(s)] } else { self.arm_action(*other, s, tau, root, yaw) }
+                })
             }
             Step::Walk { .. } => both(&|s| walk_swing(s, tau, envelope(tau, secs))),
         }
@@ -151,7 +152,8 @@ impl ScriptMotion {
     fn palm_to(&self, side: Side, palm_world: DVec3, root: DVec3, yaw: f64, pole_local: DVec3) -> ArmDirs {
         let turn = yaw_rotation(yaw);
         let shoulder = standing_shoulders(&self.dims, root, yaw)[side_index(side)];
-        let a = solve_arm(shoulder, palm_world, self.dims.upper_arm_mm, self.dims.palm_from_elbow_mm(), turn * pole_local);
+        let a =
+            solve_arm(shoulder, palm_world, self.dims.upper_arm_mm, self.dims.palm_from_elbow_mm(), turn * pole_local);
         let back = turn.inverse();
         ArmDirs { upper: back * a.upper, fore: back * a.fore }
     }
@@ -187,7 +189,11 @@ impl ScriptMotion {
         let h = self.dims.height_mm;
         let s = lateral(side);
         let w = TAU * 0.7 * tau;
-        let local = DVec3::new(s * (0.055 * h + 25.0 * w.sin()), 0.69 * h + 20.0 * (w + s * PI / 2.0).sin(), -0.17 * h - 18.0 * w.cos());
+        let local = DVec3::new(
+            s * (0.055 * h + 25.0 * w.sin()),
+            0.69 * h + 20.0 * (w + s * PI / 2.0).sin(),
+            -0.17 * h - 18.0 * w.cos(),
+        );
         let palm = world_point(root, yaw, local);
         self.palm_to(side, palm, root, yaw, DVec3::new(s * 0.9, -1.0, 0.2))
     }

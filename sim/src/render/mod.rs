@@ -126,7 +126,7 @@ impl Renderer {
     pub fn new(cameras: &[TsaiCamera], spec: &RenderSpec, seed: u64) -> Self {
         let light = DVec3::from_array(spec.light_mm);
         let views = cameras.iter().map(|c| CameraView::new(c, light)).collect();
-        let mut rng = Rng::derive(seed, 0x6e6f_6973_65);
+        let mut rng = Rng::derive(seed, 0x6e_6f69_7365);
         let noise = (0..NOISE_LEN)
             .map(|_| (rng.normal() * spec.noise_sigma * NOISE_SCALE).round().clamp(-32000.0, 32000.0) as i16)
             .collect();
@@ -141,7 +141,14 @@ impl Renderer {
 
     /// Renders camera `camera`'s frame `frame` with the person `prims` (empty: the empty booth)
     /// into `out` (RGB, `width * height * 3` bytes). At most 64 parts.
-    pub fn render(&self, camera: usize, prims: &[Primitive], frame: u64, scratch: &mut Scratch, out: &mut [u8]) -> RenderStats {
+    pub fn render(
+        &self,
+        camera: usize,
+        prims: &[Primitive],
+        frame: u64,
+        scratch: &mut Scratch,
+        out: &mut [u8],
+    ) -> RenderStats {
         let view = &self.views[camera];
         let n = view.width * view.height;
         assert_eq!(out.len(), n * 3, "output buffer must be width * height * 3 bytes");
@@ -155,7 +162,14 @@ impl Renderer {
         stats
     }
 
-    fn trace_person(&self, view: &CameraView, prims: &[Primitive], scratch: &mut Scratch, out: &mut [u8], stats: &mut RenderStats) {
+    fn trace_person(
+        &self,
+        view: &CameraView,
+        prims: &[Primitive],
+        scratch: &mut Scratch,
+        out: &mut [u8],
+        stats: &mut RenderStats,
+    ) {
         let (tw, th) = (view.width.div_ceil(TILE), view.height.div_ceil(TILE));
         scratch.tiles.clear();
         scratch.tiles.resize(tw * th, 0);
@@ -215,7 +229,14 @@ impl Renderer {
         }
     }
 
-    fn fill_booth(&self, view: &CameraView, prims: &[Primitive], scratch: &mut Scratch, out: &mut [u8], stats: &mut RenderStats) {
+    fn fill_booth(
+        &self,
+        view: &CameraView,
+        prims: &[Primitive],
+        scratch: &mut Scratch,
+        out: &mut [u8],
+        stats: &mut RenderStats,
+    ) {
         let any = self.shadows && self.shadow_grid(prims, &mut scratch.shadow_cells);
         for idx in 0..view.width * view.height {
             if scratch.person[idx] {
@@ -409,6 +430,14 @@ fn shade(albedo: DVec3, normal: DVec3, point: DVec3, light: DVec3, direct: f64) 
     [c.x, c.y, c.z].map(|v| v.round().clamp(0.0, 255.0) as u8)
 }
 
+fn union_box(a: Option<[usize; 4]>, b: Option<[usize; 4]>) -> Option<[usize; 4]> {
+    match (a, b) {
+        (Some(a), Some(b)) => Some([a[0].min(b[0]), a[1].max(b[1]), a[2].min(b[2]), a[3].max(b[3])]),
+        (a, None) => a,
+        (None, b) => b,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -424,13 +453,5 @@ mod tests {
         }
         assert!(worst < CELL_HALF_DIAGONAL_RAD, "worst {worst}");
         assert!(worst > 0.5 * CELL_HALF_DIAGONAL_RAD, "the margin should not be loose: {worst}");
-    }
-}
-
-fn union_box(a: Option<[usize; 4]>, b: Option<[usize; 4]>) -> Option<[usize; 4]> {
-    match (a, b) {
-        (Some(a), Some(b)) => Some([a[0].min(b[0]), a[1].max(b[1]), a[2].min(b[2]), a[3].max(b[3])]),
-        (a, None) => a,
-        (None, b) => b,
     }
 }

@@ -51,7 +51,11 @@ pub fn build(skeleton: &Skeleton, dims: &SubjectDims, colours: &SubjectSpec, out
     out.push(Primitive::new(Shape::Ellipsoid(ell(j.head, head_semi, hr)), skin));
     let hair_centre = j.head + hr * DVec3::new(0.0, 0.006 * h, 0.006 * h);
     out.push(Primitive::new(
-        Shape::Cap { ellipsoid: ell(hair_centre, head_semi * DVec3::new(1.07, 1.05, 1.07), hr), y_min: 0.15, z_min: 0.35 },
+        Shape::Cap {
+            ellipsoid: ell(hair_centre, head_semi * DVec3::new(1.07, 1.05, 1.07), hr),
+            y_min: 0.15,
+            z_min: 0.35,
+        },
         hair,
     ));
     let nose = j.head + hr * DVec3::new(0.0, -0.15 * head_semi.y, -0.93 * head_semi.z);
@@ -64,8 +68,14 @@ pub fn build(skeleton: &Skeleton, dims: &SubjectDims, colours: &SubjectSpec, out
     // Torso: chest, abdomen, pelvis along the torso axis; a rounded shoulder line.
     let tr = skeleton.torso_rotation;
     let axis = (j.neck - skeleton.pelvis).normalize_or(DVec3::Y);
-    out.push(Primitive::new(Shape::Ellipsoid(ell(j.neck - axis * (0.095 * h), DVec3::new(0.1, 0.105, 0.066) * h, tr)), shirt));
-    out.push(Primitive::new(Shape::Ellipsoid(ell(j.neck - axis * (0.2 * h), DVec3::new(0.088, 0.08, 0.06) * h, tr)), shirt));
+    out.push(Primitive::new(
+        Shape::Ellipsoid(ell(j.neck - axis * (0.095 * h), DVec3::new(0.1, 0.105, 0.066) * h, tr)),
+        shirt,
+    ));
+    out.push(Primitive::new(
+        Shape::Ellipsoid(ell(j.neck - axis * (0.2 * h), DVec3::new(0.088, 0.08, 0.06) * h, tr)),
+        shirt,
+    ));
     out.push(Primitive::new(
         Shape::Ellipsoid(ell(skeleton.pelvis + axis * (0.012 * h), DVec3::new(0.1, 0.066, 0.066) * h, tr)),
         trousers,

@@ -163,12 +163,14 @@ impl Shape {
     pub fn intersect(&self, o: DVec3, d: DVec3, t_max: f64) -> Option<(f64, DVec3)> {
         let hit = match self {
             Shape::Ellipsoid(e) => e.entry(o, d).map(|(t, p)| (t, e.normal(p))),
-            Shape::Cap { ellipsoid, y_min, z_min } => {
-                ellipsoid.entry(o, d).filter(|(_, p)| p.y > *y_min || p.z > *z_min).map(|(t, p)| (t, ellipsoid.normal(p)))
-            }
+            Shape::Cap { ellipsoid, y_min, z_min } => ellipsoid
+                .entry(o, d)
+                .filter(|(_, p)| p.y > *y_min || p.z > *z_min)
+                .map(|(t, p)| (t, ellipsoid.normal(p))),
             Shape::RoundCone(rc) => {
                 let mut best: Option<(f64, DVec3)> = None;
-                for h in [sphere(o, d, rc.a, rc.ra), sphere(o, d, rc.b, rc.rb), rc.lateral(o, d)].into_iter().flatten() {
+                for h in [sphere(o, d, rc.a, rc.ra), sphere(o, d, rc.b, rc.rb), rc.lateral(o, d)].into_iter().flatten()
+                {
                     if best.is_none_or(|b| h.0 < b.0) {
                         best = Some(h);
                     }
@@ -283,7 +285,11 @@ mod tests {
     fn may_hit_never_rejects_a_hit() {
         let shapes = [
             Shape::RoundCone(RoundCone::new(DVec3::new(5.0, 0.0, 0.0), DVec3::new(0.0, 300.0, 40.0), 40.0, 18.0)),
-            Shape::Ellipsoid(EllipsoidShape::new(DVec3::new(0.0, 100.0, 0.0), DVec3::new(80.0, 40.0, 20.0), DQuat::from_rotation_z(0.4))),
+            Shape::Ellipsoid(EllipsoidShape::new(
+                DVec3::new(0.0, 100.0, 0.0),
+                DVec3::new(80.0, 40.0, 20.0),
+                DQuat::from_rotation_z(0.4),
+            )),
         ];
         let mut rng = ww_model::rng::Rng::new(8);
         let (mut hits, mut rejected) = (0, 0);

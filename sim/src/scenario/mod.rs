@@ -27,7 +27,8 @@ pub struct Scenario {
 impl Scenario {
     /// Reads and validates a scenario file.
     pub fn load(path: &Path) -> Result<Self, ConfigError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read { path: path.to_owned(), source })?;
+        let text =
+            std::fs::read_to_string(path).map_err(|source| ConfigError::Read { path: path.to_owned(), source })?;
         Self::from_toml(&text, path)
     }
 
@@ -70,9 +71,7 @@ fn finite3(v: &[f64; 3]) -> bool {
 
 fn on_floor(field: &str, p: &[f64; 3]) -> Result<(), Problem> {
     check(
-        finite3(p)
-            && (FLOOR_X_MM.0..=FLOOR_X_MM.1).contains(&p[0])
-            && (FLOOR_Z_MM.0..=FLOOR_Z_MM.1).contains(&p[2]),
+        finite3(p) && (FLOOR_X_MM.0..=FLOOR_X_MM.1).contains(&p[0]) && (FLOOR_Z_MM.0..=FLOOR_Z_MM.1).contains(&p[2]),
         field,
         || {
             format!(
@@ -110,7 +109,9 @@ fn validate(f: &ScenarioFile) -> Result<(), Problem> {
     on_floor("subject.position_mm", &s.position_mm)?;
     check(s.yaw_deg.is_finite(), "subject.yaw_deg", || "must be a number".into())?;
     let r = &f.render;
-    check((0.0..=50.0).contains(&r.noise_sigma), "render.noise_sigma", || format!("{} must be 0 to 50", r.noise_sigma))?;
+    check((0.0..=50.0).contains(&r.noise_sigma), "render.noise_sigma", || {
+        format!("{} must be 0 to 50", r.noise_sigma)
+    })?;
     check((0.0..=0.5).contains(&r.flicker), "render.flicker", || format!("{} must be 0 to 0.5", r.flicker))?;
     check(finite3(&r.light_mm) && r.light_mm[1] > 0.0 && r.light_mm[1] < 2700.0, "render.light_mm", || {
         "the light must hang inside the booth (0 < y < 2700)".into()
@@ -143,7 +144,9 @@ fn validate(f: &ScenarioFile) -> Result<(), Problem> {
                 let field = |name: &str| format!("motion.frames[{i}].{name}");
                 if i > 0 {
                     let prev = frames[i - 1].t_s;
-                    check(k.t_s > prev, field("t_s"), || format!("{} must be after the previous keyframe's {prev}", k.t_s))?;
+                    check(k.t_s > prev, field("t_s"), || {
+                        format!("{} must be after the previous keyframe's {prev}", k.t_s)
+                    })?;
                 }
                 for (name, p) in [
                     ("left_elbow_mm", &k.left_elbow_mm),

@@ -51,7 +51,8 @@ fn defaults_apply() {
 
 #[test]
 fn unknown_fields_and_actions_name_the_line() {
-    let e = parse(&MINIMAL.replace("height_mm = 1750.0", "height_mm = 1750.0\nweight_kg = 80")).unwrap_err().to_string();
+    let e =
+        parse(&MINIMAL.replace("height_mm = 1750.0", "height_mm = 1750.0\nweight_kg = 80")).unwrap_err().to_string();
     assert!(e.starts_with("s.toml:7:") && e.contains("unknown field `weight_kg`"), "{e}");
     let e = parse(&MINIMAL.replace("\"still\"", "\"jump\"")).unwrap_err().to_string();
     // Internally tagged tables report the enclosing [motion] table's line.
@@ -70,7 +71,10 @@ fn bad_values_name_the_field() {
         (MINIMAL.replace("height_mm = 1750.0", "height_mm = 175.0"), "s.toml: subject.height_mm: 175 mm"),
         (MINIMAL.replace("duration_s = 2.0", "duration_s = 0.0"), "s.toml: duration_s:"),
         (MINIMAL.replace("seconds = 2.0 }", "seconds = -1.0 }"), "s.toml: motion.steps[0].seconds:"),
-        (MINIMAL.replace("height_mm = 1750.0", "height_mm = 1750.0\nposition_mm = [0.0, 0.0, 5000.0]"), "subject.position_mm"),
+        (
+            MINIMAL.replace("height_mm = 1750.0", "height_mm = 1750.0\nposition_mm = [0.0, 0.0, 5000.0]"),
+            "subject.position_mm",
+        ),
         (MINIMAL.replace("height_mm = 1750.0", "height_mm = 1750.0\nforearm_mm = 0.0"), "subject.forearm_mm"),
         (MINIMAL.replace("[motion]", "[render]\nflicker = 2.0\n[motion]"), "render.flicker"),
         (

@@ -1,0 +1,243 @@
+//! ww-net: how every node joins the Zenoh network.
+//!
+//! One argument set for all nodes (`--connect`, `--listen`, `--mode`, `--prefix`,
+//! `--zenoh-config`), the session configuration built from it, and small helpers for the JSON
+//! payloads apps read. Defaults make a bare command work on one machine: connect to the router
+//! on `tcp/127.0.0.1:7447`, listen only on loopback, no multicast scouting.
+
+use std::path::PathBuf;
+
+use serde::Serialize;
+use thiserror::Error;
+use ww_model::keys::{DEFAULT_PREFIX, KeyError, Keys};
+use zenoh::Session;
+use zenoh::bytes::Encoding;
+
+/// Where nodes find the router by default.
+pub const DEFAULT_ROUTER: &str = "tcp/127.0.0.1:7447";
+
+/// Why a node could not join.
+#[derive(Debug, Error)]
+pub enum NetError {
+    /// A configuration value was refused by Zenoh.
+    #[error("zenoh configuration {key} = {value}: {message}")]
+    Config {
+        /// The key.
+        key: String,
+        /// The value.
+        value: String,
+        /// What Zenoh said.
+        message: String,
+    },
+    /// The `--zenoh-config` file could not be used.
+    #[error("zenoh configuration file {path}: {message}")]
+    ConfigFile {
+        /// The file.
+        path: PathBuf,
+        /// What Zenoh said.
+        message: String,
+    },
+    /// The session could not be opened.
+    #[error("cannot open a zenoh session (connect {endpoints}): {message}; is `ww router` running?")]
+    Open {
+        /// The endpoints tried.
+        endpoints: String,
+        /// What Zenoh said.
+        message: String,
+    },
+    /// The prefix is unusable.
+    #[error(transparent)]
+    Prefix(#[from] KeyError),
+    /// A put failed.
+    #[error("cannot publish on {key}: {message}")]
+    Put {
+        /// The key.
+        key: String,
+        /// What Zenoh said.
+        message: String,
+    },
+}
+
+/// Zenoh session mode of a node.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Mode {
+    /// Peer: keeps running and reconnects when the router goes away (the default).
+    Peer,
+    /// Client: everything through the router.
+    Client,
+}
+
+/// The arguments every node takes.
+#[derive(Debug, Clone, clap::Args)]
+pub struct ZenohArgs {
+    /// Zenoh endpoint to connect to (repeatable) [default: tcp/127.0.0.1:7447].
+    #[arg(long = "connect", value_name = "ENDPOINT")]
+    pub connect: Vec<String>,
+    /// Endpoint to listen on (repeatable) [default for peers: tcp/127.0.0.1:0].
+    #[arg(long = "listen", value_name = "ENDPOINT")]
+    pub listen: Vec<String>,
+    /// Session mode.
+    #[arg(long, value_enum, default_value = "peer")]
+    pub mode: Mode,
+    /// Key-expression prefix of every resource.
+    #[arg(long, default_value = DEFAULT_PREFIX)]
+    pub prefix: String,
+    /// A Zenoh JSON5 configuration to start from (credentials, TLS); the flags above override it.
+    #[arg(long = "zenoh-config", value_name = "FILE")]
+    pub zenoh_config: Option<PathBuf>,
+}
+
+impl Default for ZenohArgs {
+    fn default() -> Self {
+        Self {
+            connect: Vec::new(),
+            listen: Vec::new(),
+            mode: Mode::Peer,
+            prefix: DEFAULT_PREFIX.to_owned(),
+            zenoh_config: None,
+        }
+    }
+}
+
+impl ZenohArgs {
+    /// Arguments that connect to `endpoint` (tests, child processes).
+    pub fn connecting_to(endpoint: &str) -> Self {
+        Self { connect: vec![endpoint.to_owned()], ..Self::default() }
+    }
+
+    /// The endpoints to connect to.
+    pub fn endpoints(&self) -> Vec<String> {
+        if self.connect.is_empty() { vec![DEFAULT_ROUTER.to_owned()] } else { self.connect.clone() }
+    }
+
+    /// The key expressions under `--prefix`.
+    pub fn keys(&self) -> Result<Keys, NetError> {
+        Ok(Keys::new(&self.prefix)?)
+    }
+
+    /// The session configuration.
+    pub fn zenoh_config(&self) -> Result<zenoh::Config, NetError> {
+        let mut config = match &self.zenoh_config {
+            Some(path) => zenoh::Config::from_file(path)
+                .map_err(|e| NetError::ConfigFile { path: path.clone(), message: e.to_string() })?,
+            None => zenoh::Config::default(),
+        };
+        let mode = match self.mode {
+            Mode::Peer => "peer",
+            Mode::Client => "client",
+        };
+        set(&mut config, "mode", &json(mode))?;
+        set(&mut config, "connect/endpoints", &json(&self.endpoints()))?;
+        let listen = if self.listen.is_empty() && self.mode == Mode::Peer {
+            vec!["tcp/127.0.0.1:0".to_owned()]
+        } else {
+            self.listen.clone()
+        };
+        if !listen.is_empty() {
+            set(&mut config, "listen/endpoints", &json(&listen))?;
+        }
+        set(&mut config, "scouting/multicast/enabled", "false")?;
+        Ok(config)
+    }
+
+    /// Opens the session.
+    pub async fn open(&self) -> Result<Session, NetError> {
+        let config = self.zenoh_config()?;
+        zenoh::open(config)
+            .await
+            .map_err(|e| NetError::Open { endpoints: self.endpoints().join(", "), message: e.to_string() })
+    }
+}
+
+fn json<T: Serialize + ?Sized>(v: &T) -> String {
+    serde_json::to_string(v).unwrap_or_default()
+}
+
+fn set(config: &mut zenoh::Config, key: &str, value: &str) -> Result<(), NetError> {
+    config.insert_json5(key, value).map_err(|e| NetError::Config {
+        key: key.to_owned(),
+        value: value.to_owned(),
+        message: e.to_string(),
+    })
+}
+
+/// Publishes a value as JSON with Zenoh's JSON encoding (what apps in any language read).
+pub async fn put_json<T: Serialize>(session: &Session, key: &str, value: &T) -> Result<(), NetError> {
+    let body = serde_json::to_vec(value).map_err(|e| NetError::Put { key: key.to_owned(), message: e.to_string() })?;
+    session
+        .put(key, body)
+        .encoding(Encoding::APPLICATION_JSON)
+        .await
+        .map_err(|e| NetError::Put { key: key.to_owned(), message: e.to_string() })
+}
+
+/// The multi-threaded runtime every node runs on (Zenoh does not support the current-thread
+/// scheduler).
+pub fn runtime() -> std::io::Result<tokio::runtime::Runtime> {
+    tokio::runtime::Builder::new_multi_thread().worker_threads(2).enable_all().build()
+}
+
+/// A flag that turns true on Ctrl-C or SIGTERM, for nodes with a blocking main loop.
+pub fn stop_on_signal() -> std::sync::Arc<std::sync::atomic::AtomicBool> {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    let stop = std::sync::Arc::new(AtomicBool::new(false));
+    let flag = stop.clone();
+    let spawned = std::thread::Builder::new().name("ww-signals".into()).spawn(move || {
+        let Ok(rt) = tokio::runtime::Builder::new_current_thread().enable_all().build() else { return };
+        rt.block_on(async {
+            wait_for_signal().await;
+            flag.store(true, Ordering::Relaxed);
+        });
+    });
+    if spawned.is_err() {
+        eprintln!("warning: no signal handler thread; stop with kill -9");
+    }
+    stop
+}
+
+/// Resolves on Ctrl-C or SIGTERM.
+pub async fn wait_for_signal() {
+    #[cfg(unix)]
+    {
+        use tokio::signal::unix::{SignalKind, signal};
+        match signal(SignalKind::terminate()) {
+            Ok(mut term) => {
+                tokio::select! {
+                    _ = tokio::signal::ctrl_c() => {}
+                    _ = term.recv() => {}
+                }
+            }
+            Err(_) => {
+                let _ = tokio::signal::ctrl_c().await;
+            }
+        }
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = tokio::signal::ctrl_c().await;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_config_connects_to_the_local_router_without_multicast() {
+        let c = ZenohArgs::default().zenoh_config().unwrap();
+        assert_eq!(c.get_json("mode").unwrap(), "\"peer\"");
+        assert_eq!(c.get_json("connect/endpoints").unwrap(), "[\"tcp/127.0.0.1:7447\"]");
+        assert_eq!(c.get_json("listen/endpoints").unwrap(), "[\"tcp/127.0.0.1:0\"]");
+        assert_eq!(c.get_json("scouting/multicast/enabled").unwrap(), "false");
+    }
+
+    #[test]
+    fn bad_endpoint_and_prefix_are_reported() {
+        let a = ZenohArgs { connect: vec!["nonsense".into()], ..ZenohArgs::default() };
+        assert!(matches!(a.zenoh_config(), Err(NetError::Config { .. })), "{:?}", a.zenoh_config().err());
+        let a = ZenohArgs { prefix: "ww/*".into(), ..ZenohArgs::default() };
+        assert!(a.keys().is_err());
+        let a = ZenohArgs { zenoh_config: Some("/nonexistent.json5".into()), ..ZenohArgs::default() };
+        assert!(a.zenoh_config().unwrap_err().to_string().contains("/nonexistent.json5"));
+    }
+}
