@@ -1,1 +1,4 @@
-//! ww-camera-agent: frame sources, undistortion, the wasmtime feature-plugin host and the scoring service. Not implemented yet: issues 4 and 5.
+//! ww-camera-agent: one camera's node. Frame sources, undistortion, the wasmtime feature-plugin
+//! host and (issue 5) the scoring service.
+
+pub mod plugin;

@@ -2,6 +2,7 @@
 
 mod args;
 mod camera;
+mod plugin;
 mod sim;
 
 use std::process::ExitCode;
@@ -24,6 +25,9 @@ enum Command {
     /// Synthetic booth: render frames, print ground truth, publish over Zenoh.
     #[command(subcommand)]
     Sim(sim::SimCommand),
+    /// Feature plugins: run one over a PNG sequence, show its metadata.
+    #[command(subcommand)]
+    Plugin(plugin::PluginCommand),
 }
 
 impl Cli {
@@ -32,6 +36,7 @@ impl Cli {
         match self.command {
             Command::Camera(c) => c.run(),
             Command::Sim(c) => c.run(),
+            Command::Plugin(c) => c.run(),
         }
     }
 }

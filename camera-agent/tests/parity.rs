@@ -1,0 +1,76 @@
+//! The same frames through the native build and the shipped wasm build of every plugin give
+//! identical bytes. Frames come from the synthetic booth, undistorted as the agent does.
+
+#![allow(clippy::unwrap_used)] // tests unwrap: a failure is the assertion
+
+use std::path::Path;
+
+use ww_camera_agent::plugin::{Limits, PluginEngine, PluginInstance, shipped};
+use ww_model::camera::RemapTable;
+use ww_model::config::Booth;
+use ww_plugin_guest::{Native, Plugin};
+use ww_sim::{Sim, SimScratch};
+
+/// Undistorted frames of one camera: `empty` frames of the empty booth, then `person` frames.
+fn frames(camera: &str, empty: u64, person: u64) -> (u32, u32, Vec<Vec<u8>>) {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let booth = Booth::load(&root.join("config/booth.toml")).unwrap();
+    let sim = Sim::load(&booth, &root.join("config/scenarios/gestures.toml")).unwrap();
+    let cam_index = sim.camera_index(camera, &booth).unwrap();
+    let cam = booth.camera(camera).unwrap();
+    let view = booth.pinhole(cam);
+    let table = RemapTable::new(cam, &view);
+    let (w, h) = sim.frame_size(cam_index);
+    let mut raw = vec![0u8; w * h * 3];
+    let mut scratch = SimScratch::default();
+    let mut out = Vec::new();
+    for k in 0..empty + person {
+        // Person frames from well into the script, where the arms move.
+        let (frame, with_person) = if k < empty { (k, false) } else { (300 + 2 * k, true) };
+        sim.render(cam_index, frame, with_person, &mut scratch, &mut raw);
+        let mut und = vec![0u8; view.width_px as usize * view.height_px as usize * 3];
+        table.remap(&raw, 3, &mut und).unwrap();
+        out.push(und);
+    }
+    (view.width_px, view.height_px, out)
+}
+
+fn parity<P: Plugin>(wasm: &[u8], params: &[u8], camera: &str, empty: u64, person: u64) -> usize {
+    let (w, h, frames) = frames(camera, empty, person);
+    let engine = PluginEngine::new(Limits::default()).unwrap();
+    let code = engine.load(wasm).unwrap();
+    assert_eq!(code.info.name, P::NAME);
+    let mut guest = PluginInstance::start(&engine, &code, w, h, 3, params).unwrap();
+    let mut native = Native::<P>::new(w, h, 3, params).unwrap();
+    let mut on = 0;
+    for (k, f) in frames.iter().enumerate() {
+        let a = native.process(f).unwrap().to_vec();
+        let b = guest.process(f).unwrap();
+        assert!(
+            a == b,
+            "{} frame {k}: wasm and native differ in {} pixels",
+            P::NAME,
+            a.iter().zip(b).filter(|(x, y)| x != y).count()
+        );
+        on += a.iter().filter(|&&v| v != 0).count();
+    }
+    on
+}
+
+#[test]
+fn motion_edge_is_identical_in_wasm_and_native() {
+    let on = parity::<ww_plugin_motion_edge::MotionEdge>(shipped::MOTION_EDGE, b"", "right", 0, 8);
+    assert!(on > 1000, "the feature must not be empty ({on} pixels on)");
+}
+
+#[test]
+fn hough_lines_is_identical_in_wasm_and_native() {
+    let on = parity::<ww_plugin_hough_lines::HoughLines>(shipped::HOUGH_LINES, b"", "left", 0, 8);
+    assert!(on > 200, "{on} pixels on");
+}
+
+#[test]
+fn silhouette_is_identical_in_wasm_and_native() {
+    let on = parity::<ww_plugin_silhouette::Silhouette>(shipped::SILHOUETTE, b"train_frames=10", "ceiling", 10, 6);
+    assert!(on > 5000, "{on} pixels on");
+}
