@@ -1,1 +1,108 @@
-//! ww-router: the Zenoh router with the REST and remote-api plugins linked statically. Not implemented yet: issue 5.
+//! ww-router: Zenoh in router mode with the REST (HTTP, server-sent events) and remote-api
+//! (websocket, for zenoh-ts) plugins linked statically, so one binary is the whole router and
+//! plugin versions always match the router's.
+
+use std::path::{Path, PathBuf};
+
+use thiserror::Error;
+use zenoh::config::WhatAmI;
+use zenoh::internal::plugins::PluginsManager;
+use zenoh::internal::runtime::RuntimeBuilder;
+
+/// Why the router could not run.
+#[derive(Debug, Error)]
+pub enum RouterError {
+    /// The configuration file is unusable.
+    #[error("router configuration {path}: {message}")]
+    Config {
+        /// The file.
+        path: PathBuf,
+        /// What Zenoh said.
+        message: String,
+    },
+    /// An override was refused.
+    #[error("router configuration {key} = {value}: {message}")]
+    Override {
+        /// The key.
+        key: String,
+        /// The value.
+        value: String,
+        /// What Zenoh said.
+        message: String,
+    },
+    /// The runtime failed to start (a port in use, a plugin failing).
+    #[error("cannot start the router: {message}")]
+    Start {
+        /// What Zenoh said.
+        message: String,
+    },
+}
+
+/// Overrides of the configuration file from the command line.
+#[derive(Debug, Clone, Default)]
+pub struct Overrides {
+    /// Replace the listen endpoints.
+    pub listen: Vec<String>,
+    /// Replace the REST plugin's address (`127.0.0.1:8000`).
+    pub rest: Option<String>,
+    /// Replace the remote-api plugin's websocket address.
+    pub websocket: Option<String>,
+}
+
+fn set(config: &mut zenoh::Config, key: &str, value: &str) -> Result<(), RouterError> {
+    config.insert_json5(key, value).map_err(|e| RouterError::Override {
+        key: key.into(),
+        value: value.into(),
+        message: e.to_string(),
+    })
+}
+
+fn quoted(s: &str) -> String {
+    serde_json::to_string(s).unwrap_or_default()
+}
+
+/// Loads the router configuration and applies the overrides.
+pub fn load_config(path: &Path, overrides: &Overrides) -> Result<zenoh::Config, RouterError> {
+    let mut config = zenoh::Config::from_file(path)
+        .map_err(|e| RouterError::Config { path: path.to_owned(), message: e.to_string() })?;
+    if config.mode().is_none() {
+        let _ = config.set_mode(Some(WhatAmI::Router));
+    }
+    if !overrides.listen.is_empty() {
+        set(&mut config, "listen/endpoints", &serde_json::to_string(&overrides.listen).unwrap_or_default())?;
+    }
+    if let Some(rest) = &overrides.rest {
+        set(&mut config, "plugins/rest/http_port", &quoted(rest))?;
+    }
+    if let Some(ws) = &overrides.websocket {
+        set(&mut config, "plugins/remote_api/websocket_port", &quoted(ws))?;
+    }
+    for (plugin, what) in [("rest", "http_port"), ("remote_api", "websocket_port")] {
+        if config.get_json(&format!("plugins/{plugin}/{what}")).is_err() {
+            return Err(RouterError::Config {
+                path: path.to_owned(),
+                message: format!("plugins.{plugin}.{what} is missing"),
+            });
+        }
+    }
+    Ok(config)
+}
+
+/// Runs the router until `shutdown` resolves; `ready` is called once it listens.
+pub async fn run(
+    config: zenoh::Config,
+    ready: impl FnOnce(),
+    shutdown: impl std::future::Future<Output = ()>,
+) -> Result<(), RouterError> {
+    let start = |e: zenoh::Error| RouterError::Start { message: e.to_string() };
+    let mut plugins = PluginsManager::static_plugins_only();
+    plugins.declare_static_plugin::<zenoh_plugin_rest::RestPlugin, &str>("rest", true);
+    plugins.declare_static_plugin::<zenoh_plugin_remote_api::RemoteApiPlugin, &str>("remote_api", true);
+    let mut runtime = RuntimeBuilder::new(config).plugins_manager(plugins).build().await.map_err(start)?;
+    let session = zenoh::session::init(runtime.clone().into()).await.map_err(start)?;
+    runtime.start().await.map_err(start)?;
+    ready();
+    shutdown.await;
+    let _ = session.close().await;
+    Ok(())
+}

@@ -1,1 +1,17 @@
-//! ww-scoring: per-frame scoring maps and the particle scorers (row intervals with prefix sums and a distance transform, and the per-pixel reference). Not implemented yet: issue 5.
+//! ww-scoring: particle scoring against one camera's feature image (DESIGN.md section 5).
+//!
+//! Per frame, once: [`FeatureMaps`] (an exact distance transform of the feature pixels, and row
+//! prefix sums of the feature, the distance and the "matched" flag). Per particle and part:
+//! [`Scorer`] walks the rows the part's outline conic spans, counting inside and boundary runs
+//! with prefix lookups, so a part costs O(rows) instead of O(area); [`reference`] is the
+//! per-pixel definition it reproduces exactly.
+
+pub mod dt;
+pub mod maps;
+pub mod reference;
+pub mod score;
+#[cfg(test)]
+mod tests;
+
+pub use maps::{DIST_SCALE, FeatureMaps};
+pub use score::Scorer;

@@ -51,16 +51,27 @@ pub struct Image {
 
 /// Writes an 8-bit grey (1 channel) or RGB (3 channels) PNG.
 pub fn write_png(path: &Path, width: u32, height: u32, channels: u8, data: &[u8]) -> Result<(), ImageError> {
-    let io = |source| ImageError::Io { path: path.to_owned(), source };
-    let enc = |e: png::EncodingError| ImageError::Encode { path: path.to_owned(), message: e.to_string() };
-    let file = File::create(path).map_err(io)?;
-    let mut encoder = png::Encoder::new(BufWriter::new(file), width, height);
+    let file = File::create(path).map_err(|source| ImageError::Io { path: path.to_owned(), source })?;
+    encode_into(BufWriter::new(file), width, height, channels, data)
+        .map_err(|message| ImageError::Encode { path: path.to_owned(), message })
+}
+
+/// Encodes an 8-bit grey or RGB PNG in memory (previews on the wire).
+pub fn encode_png(width: u32, height: u32, channels: u8, data: &[u8]) -> Result<Vec<u8>, ImageError> {
+    let mut out = Vec::new();
+    encode_into(&mut out, width, height, channels, data)
+        .map_err(|message| ImageError::Encode { path: "(memory)".into(), message })?;
+    Ok(out)
+}
+
+fn encode_into<W: std::io::Write>(w: W, width: u32, height: u32, channels: u8, data: &[u8]) -> Result<(), String> {
+    let mut encoder = png::Encoder::new(w, width, height);
     encoder.set_color(if channels == 1 { png::ColorType::Grayscale } else { png::ColorType::Rgb });
     encoder.set_depth(png::BitDepth::Eight);
     encoder.set_compression(png::Compression::Fast);
-    let mut writer = encoder.write_header().map_err(enc)?;
-    writer.write_image_data(data).map_err(enc)?;
-    writer.finish().map_err(enc)
+    let mut writer = encoder.write_header().map_err(|e| e.to_string())?;
+    writer.write_image_data(data).map_err(|e| e.to_string())?;
+    writer.finish().map_err(|e| e.to_string())
 }
 
 /// Reads an 8-bit PNG as grey (1 channel) or RGB (3 channels); alpha is dropped, grey+alpha

@@ -1,8 +1,11 @@
 //! Command-line definitions and dispatch.
 
+mod agent;
 mod args;
+mod bench;
 mod camera;
 mod plugin;
+mod router;
 mod sim;
 
 use std::process::ExitCode;
@@ -28,6 +31,13 @@ enum Command {
     /// Feature plugins: run one over a PNG sequence, show its metadata.
     #[command(subcommand)]
     Plugin(plugin::PluginCommand),
+    /// The Zenoh router, with the REST and websocket plugins.
+    Router(router::RouterArgs),
+    /// A camera agent: frames in, feature plugin, scoring service.
+    Agent(agent::AgentArgs),
+    /// Benchmarks that print ratios measured side by side.
+    #[command(subcommand)]
+    Bench(bench::BenchCommand),
 }
 
 impl Cli {
@@ -37,6 +47,9 @@ impl Cli {
             Command::Camera(c) => c.run(),
             Command::Sim(c) => c.run(),
             Command::Plugin(c) => c.run(),
+            Command::Router(c) => c.run(),
+            Command::Agent(c) => c.run(),
+            Command::Bench(c) => c.run(),
         }
     }
 }

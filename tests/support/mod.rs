@@ -117,3 +117,52 @@ impl Drop for TempDir {
         let _ = std::fs::remove_dir_all(&self.0);
     }
 }
+
+/// A router on free loopback ports.
+pub struct Router {
+    pub proc: Proc,
+    pub port: u16,
+    pub rest_port: u16,
+    pub ws_port: u16,
+}
+
+impl Router {
+    /// Starts `ww router` and waits until it listens.
+    pub fn start() -> Self {
+        Self::start_on(free_port(), free_port(), free_port())
+    }
+
+    /// Starts `ww router` on the given ports.
+    pub fn start_on(port: u16, rest_port: u16, ws_port: u16) -> Self {
+        let listen = format!("tcp/127.0.0.1:{port}");
+        let rest = format!("127.0.0.1:{rest_port}");
+        let ws = format!("127.0.0.1:{ws_port}");
+        let proc = Proc::spawn("router", &["router", "--listen", &listen, "--rest", &rest, "--websocket", &ws]);
+        proc.wait_stderr("router: ready", Duration::from_secs(30));
+        Self { proc, port, rest_port, ws_port }
+    }
+
+    /// Its endpoint.
+    pub fn endpoint(&self) -> String {
+        format!("tcp/127.0.0.1:{}", self.port)
+    }
+
+    /// A client session of the test through this router.
+    pub fn client(&self) -> zenoh::Session {
+        let mut c = zenoh::Config::default();
+        c.insert_json5("mode", r#""client""#).unwrap();
+        c.insert_json5("connect/endpoints", &format!(r#"["{}"]"#, self.endpoint())).unwrap();
+        c.insert_json5("scouting/multicast/enabled", "false").unwrap();
+        zenoh::open(c).wait().expect("test client connects")
+    }
+}
+
+/// Starts `ww agent --camera CAMERA` through `router` and waits until it is ready.
+pub fn start_agent(router: &Router, camera: &str, extra: &[&str]) -> Proc {
+    let endpoint = router.endpoint();
+    let mut args = vec!["agent", "--camera", camera, "--connect", endpoint.as_str()];
+    args.extend_from_slice(extra);
+    let proc = Proc::spawn(&format!("agent-{camera}"), &args);
+    proc.wait_stderr(&format!("agent {camera}: ready"), Duration::from_secs(30));
+    proc
+}

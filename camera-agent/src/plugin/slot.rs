@@ -34,15 +34,17 @@ pub struct StageConfig {
 #[derive(Debug)]
 pub struct Candidate {
     code: Arc<PluginCode>,
+    params: Vec<u8>,
     instance: PluginInstance,
 }
 
 impl Candidate {
-    /// Starts `code` for `config` (instantiation and init; the frame loop keeps running).
+    /// Starts `code` for `config` (instantiation and init; the frame loop keeps running). The
+    /// parameters in `config` are this plugin's own.
     pub fn prepare(engine: &PluginEngine, code: Arc<PluginCode>, config: &StageConfig) -> Result<Self, PluginError> {
         let instance =
             PluginInstance::start(engine, &code, config.width, config.height, config.channels, &config.params)?;
-        Ok(Self { code, instance })
+        Ok(Self { code, params: config.params.clone(), instance })
     }
 
     /// The candidate's metadata.
@@ -87,7 +89,7 @@ pub struct PluginSlot {
     config: StageConfig,
     code: Arc<PluginCode>,
     instance: Option<PluginInstance>,
-    fallback: Option<Arc<PluginCode>>,
+    fallback: Option<(Arc<PluginCode>, Vec<u8>)>,
     last_frame: Vec<u8>,
     consecutive_faults: u32,
     /// Faults seen since the start.
@@ -116,7 +118,7 @@ impl PluginSlot {
         &self.code.info
     }
 
-    /// The frame shape.
+    /// The frame shape and the running plugin's parameters.
     pub fn config(&self) -> &StageConfig {
         &self.config
     }
@@ -177,8 +179,9 @@ impl PluginSlot {
         if self.consecutive_faults >= MAX_CONSECUTIVE_FAULTS {
             return FrameOutcome::Fault { error, faulted, now_running: None };
         }
-        if let Some(previous) = self.fallback.take() {
+        if let Some((previous, params)) = self.fallback.take() {
             self.code = previous;
+            self.config.params = params;
         }
         let c = &self.config;
         self.instance = PluginInstance::start(&self.engine, &self.code, c.width, c.height, c.channels, &c.params).ok();
@@ -201,11 +204,12 @@ impl PluginSlot {
             // The trial frame is part of the new plugin's history; start it clean instead.
             let c = &self.config;
             candidate.instance =
-                PluginInstance::start(&self.engine, &candidate.code, c.width, c.height, c.channels, &c.params)?;
+                PluginInstance::start(&self.engine, &candidate.code, c.width, c.height, c.channels, &candidate.params)?;
         }
         let previous = std::mem::replace(&mut self.code, candidate.code);
+        let previous_params = std::mem::replace(&mut self.config.params, candidate.params);
         let report = SwapReport { previous: previous.info.clone(), current: self.code.info.clone(), smoke_tested };
-        self.fallback = Some(previous);
+        self.fallback = Some((previous, previous_params));
         self.instance = Some(candidate.instance);
         self.consecutive_faults = 0;
         Ok(report)

@@ -1,10 +1,12 @@
 //! booth.toml: the cameras, the body model, the joint limits and the tracker's parameters.
 //! Parsing rejects unknown fields; every error names the file, the field and what is wrong.
 
+mod agent;
 #[cfg(test)]
 mod tests;
 mod tracker;
 
+pub use agent::AgentConfig;
 pub use tracker::{LikelihoodConfig, ParticleCounts, Scheme, TrackerConfig};
 
 use std::path::{Path, PathBuf};
@@ -132,6 +134,9 @@ pub struct BoothFile {
     /// Tracker parameters.
     #[serde(default)]
     pub tracker: TrackerConfig,
+    /// Camera-agent parameters.
+    #[serde(default)]
+    pub agent: AgentConfig,
 }
 
 /// A validated booth.
@@ -199,6 +204,7 @@ impl Booth {
         let limits = JointLimits::from_config(&file.limits)
             .map_err(|(joint, e)| invalid(format!("limits.{joint}"), e.to_string()))?;
         file.tracker.validate().map_err(|(field, problem)| invalid(format!("tracker.{field}"), problem))?;
+        file.agent.validate().map_err(|(field, problem)| invalid(format!("agent.{field}"), problem))?;
         let cameras = file.camera.iter().map(CameraConfig::to_camera).collect();
         Ok(Self { source: path.to_owned(), file, cameras, limits })
     }

@@ -119,6 +119,47 @@ impl Conic {
         Some(RowSpan { row, first_col, last_col })
     }
 
+    /// As [`Self::row_span`] (the same result), but without per-pixel checks when they cannot
+    /// change it: the roots are trusted unless one lies within 1e-6 px of a pixel centre or the
+    /// row nearly touches the ellipse (an ill-conditioned root). Root errors are around 1e-13 px
+    /// and the per-pixel test's rounding moves its sign change by less than 1e-10 px, so far
+    /// from integers both give the same pixels.
+    pub fn row_span_fast(&self, row: i32) -> Option<RowSpan> {
+        let v = f64::from(row);
+        let (qa, qb, qc) = (self.a, 2.0 * (self.b * v + self.d), self.c * v * v + 2.0 * self.e * v + self.f);
+        let disc = qb * qb - 4.0 * qa * qc;
+        if qa == 0.0 || disc <= 0.0 {
+            return None;
+        }
+        if disc <= 1e-9 * (qb * qb + (4.0 * qa * qc).abs()) {
+            return self.row_span(row);
+        }
+        let q = -0.5 * (qb + qb.signum() * disc.sqrt());
+        let (t1, t2) = (q / qa, qc / q);
+        let (u1, u2) = if t1 < t2 { (t1, t2) } else { (t2, t1) };
+        if !(u1.abs() < 1e9 && u2.abs() < 1e9) {
+            return self.row_span(row);
+        }
+        // Truncation instead of floor/round (library calls without SSE4.1 on x86-64).
+        let frac = |u: f64| (u - (u as i64) as f64).abs();
+        let near = |u: f64| !(1e-6..=1.0 - 1e-6).contains(&frac(u));
+        if near(u1) || near(u2) {
+            return self.row_span(row);
+        }
+        let floor = |u: f64| {
+            let t = u as i64;
+            if (t as f64) > u { t - 1 } else { t }
+        };
+        let (first_col, last_col) = (floor(u1) as i32 + 1, floor(u2) as i32);
+        (first_col <= last_col).then_some(RowSpan { row, first_col, last_col })
+    }
+
+    /// The rows in `0..height` the ellipse covers with [`Self::row_span_fast`].
+    pub fn row_spans_fast(&self, height: u32) -> impl Iterator<Item = RowSpan> + '_ {
+        let (lo, hi) = clipped_range(self.row_extent(), height);
+        (lo..hi).filter_map(move |row| self.row_span_fast(row))
+    }
+
     /// The inside rows of column `col`, exactly as the per-pixel test, or `None` if empty.
     pub fn column_span(&self, col: i32) -> Option<ColumnSpan> {
         let (v1, v2) = self.column_roots(f64::from(col))?;

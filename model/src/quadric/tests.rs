@@ -136,6 +136,8 @@ fn row_and_column_spans_hold_exactly_the_per_pixel_inside_set() {
                 }
             }
             assert_eq!(by_rows, reference, "{}: row spans", cam.name);
+            let fast: Vec<RowSpan> = conic.row_spans_fast(480).collect();
+            assert_eq!(fast, conic.row_spans(480).collect::<Vec<_>>(), "{}: fast row spans", cam.name);
             assert_eq!(by_cols, reference, "{}: column spans", cam.name);
         }
     }

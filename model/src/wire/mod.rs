@@ -2,6 +2,14 @@
 //! version; a decoder refuses other versions with both numbers in the message, and checks sizes
 //! so that a truncated or malicious payload is an error, never a panic.
 
+mod feature;
+mod score;
+
+pub use feature::FeatureFrame;
+pub use score::{
+    BodyCounts, FrameSelector, PartCounts, ScoreError, ScoreMode, ScoreReply, ScoreRequest, Scores, WireEllipsoid,
+};
+
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 

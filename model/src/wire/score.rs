@@ -1,0 +1,265 @@
+//! The scoring service's request and reply (`{prefix}/cam/{id}/score`, postcard): the tracker
+//! sends particles as world-space ellipsoids, each agent answers with raw counts per particle and
+//! part for its own camera (DESIGN.md section 5), so the tracker can combine cameras properly.
+
+use glam::{DQuat, DVec3};
+use serde::{Deserialize, Serialize};
+
+use super::{WIRE_VERSION, WireError, decode, encode};
+use crate::quadric::Ellipsoid;
+
+/// An ellipsoid on the wire (f32 is plenty for mm and halves the payload).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct WireEllipsoid {
+    /// Centre, world mm.
+    pub centre_mm: [f32; 3],
+    /// Semi-axes, mm.
+    pub semi_axes_mm: [f32; 3],
+    /// Local -> world rotation, quaternion x, y, z, w.
+    pub rotation_xyzw: [f32; 4],
+}
+
+impl From<&Ellipsoid> for WireEllipsoid {
+    fn from(e: &Ellipsoid) -> Self {
+        let c = e.centre_mm.as_vec3().to_array();
+        let s = e.semi_axes_mm.as_vec3().to_array();
+        let r = e.rotation.as_quat().to_array();
+        Self { centre_mm: c, semi_axes_mm: s, rotation_xyzw: r }
+    }
+}
+
+impl WireEllipsoid {
+    /// Back to an ellipsoid; `None` when a value is not finite or a semi-axis not positive.
+    pub fn to_ellipsoid(&self) -> Option<Ellipsoid> {
+        let finite = self.centre_mm.iter().chain(&self.semi_axes_mm).chain(&self.rotation_xyzw).all(|v| v.is_finite());
+        let q = DQuat::from_xyzw(
+            f64::from(self.rotation_xyzw[0]),
+            f64::from(self.rotation_xyzw[1]),
+            f64::from(self.rotation_xyzw[2]),
+            f64::from(self.rotation_xyzw[3]),
+        );
+        if !finite || self.semi_axes_mm.iter().any(|&s| s <= 0.0) || q.length_squared() < 1e-6 {
+            return None;
+        }
+        Some(Ellipsoid {
+            centre_mm: DVec3::from_array(self.centre_mm.map(f64::from)),
+            semi_axes_mm: DVec3::from_array(self.semi_axes_mm.map(f64::from)),
+            rotation: q.normalize(),
+        })
+    }
+}
+
+/// Which frame to score against.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum FrameSelector {
+    /// The newest processed frame.
+    Latest,
+    /// A frame by index (from the agents' short ring of recent frames).
+    Index(u64),
+}
+
+/// How the ellipsoids of a particle are scored.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum ScoreMode {
+    /// Each part on its own (the decomposed scheme).
+    Parts,
+    /// The parts of a particle together: edges occluded by nearer parts are left out, and the
+    /// union's feature coverage is counted (the whole-body scheme's `L_body`).
+    WholeBody,
+}
+
+/// A scoring request.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ScoreRequest {
+    /// Always [`WIRE_VERSION`] when encoded here.
+    pub version: u16,
+    /// Echoed in the reply.
+    pub request_id: u64,
+    /// The frame.
+    pub frame: FrameSelector,
+    /// The mode.
+    pub mode: ScoreMode,
+    /// Ellipsoids per particle.
+    pub parts_per_particle: u16,
+    /// `particles * parts_per_particle` ellipsoids, particle by particle.
+    pub ellipsoids: Vec<WireEllipsoid>,
+}
+
+impl ScoreRequest {
+    /// A request of the current version.
+    pub fn new(
+        request_id: u64,
+        frame: FrameSelector,
+        mode: ScoreMode,
+        parts_per_particle: u16,
+        ellipsoids: Vec<WireEllipsoid>,
+    ) -> Self {
+        Self { version: WIRE_VERSION, request_id, frame, mode, parts_per_particle, ellipsoids }
+    }
+
+    /// Number of particles.
+    pub fn particles(&self) -> usize {
+        self.ellipsoids.len() / usize::from(self.parts_per_particle.max(1))
+    }
+
+    /// Encodes to postcard.
+    pub fn encode(&self) -> Vec<u8> {
+        encode(self)
+    }
+
+    /// Decodes and checks the shape.
+    pub fn decode(bytes: &[u8]) -> Result<Self, WireError> {
+        let r: Self = decode(bytes, "score request")?;
+        let ppp = usize::from(r.parts_per_particle);
+        if ppp == 0 || ppp > 16 || !r.ellipsoids.len().is_multiple_of(ppp) {
+            return Err(WireError::Size {
+                what: "score request",
+                message: format!(
+                    "{} ellipsoids do not split into particles of {ppp} parts (1 to 16)",
+                    r.ellipsoids.len()
+                ),
+            });
+        }
+        Ok(r)
+    }
+}
+
+/// Raw counts of one part in one camera (DESIGN.md section 5). Distances are in 1/16 pixel.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct PartCounts {
+    /// Whether the part projected (in front of the camera, overlapping the image).
+    pub projected: bool,
+    /// Pixels inside the outline.
+    pub inside: u32,
+    /// Of those, feature pixels.
+    pub inside_feature: u32,
+    /// Boundary pixels (inside, with a 4-neighbour outside), occluded ones left out.
+    pub boundary: u32,
+    /// Of those, within the edge tolerance of a feature pixel.
+    pub boundary_matched: u32,
+    /// Sum over the boundary of the distance to the nearest feature pixel, capped, 1/16 px.
+    pub boundary_dist_sum: u32,
+}
+
+/// Counts of a particle's parts together (whole-body mode).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct BodyCounts {
+    /// Pixels inside the union of the parts.
+    pub union_inside: u32,
+    /// Of those, feature pixels.
+    pub union_feature: u32,
+}
+
+/// Why an agent could not score.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub enum ScoreError {
+    /// The frame is not (or no longer) in the ring.
+    FrameNotAvailable {
+        /// The frame asked for.
+        requested: u64,
+        /// Oldest frame held.
+        oldest: Option<u64>,
+        /// Newest frame held.
+        newest: Option<u64>,
+    },
+    /// No frame has been processed yet.
+    NoFrameYet,
+    /// The request could not be decoded.
+    Malformed {
+        /// What was wrong.
+        message: String,
+    },
+    /// More particles than the agent accepts.
+    TooManyParticles {
+        /// Particles sent.
+        got: u32,
+        /// The agent's limit.
+        limit: u32,
+    },
+}
+
+impl std::fmt::Display for ScoreError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ScoreError::FrameNotAvailable { requested, oldest, newest } => {
+                write!(f, "frame {requested} is not available (held: {oldest:?} to {newest:?})")
+            }
+            ScoreError::NoFrameYet => f.write_str("no frame processed yet"),
+            ScoreError::Malformed { message } => write!(f, "malformed request: {message}"),
+            ScoreError::TooManyParticles { got, limit } => write!(f, "{got} particles, the limit is {limit}"),
+        }
+    }
+}
+
+/// Successful scores.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Scores {
+    /// The frame scored.
+    pub frame_index: u64,
+    /// Its capture time, microseconds since the Unix epoch.
+    pub capture_time_us: u64,
+    /// Feature pixels in the whole frame.
+    pub feature_total: u32,
+    /// Parts per particle.
+    pub parts_per_particle: u16,
+    /// Per particle and part, particle by particle.
+    pub parts: Vec<PartCounts>,
+    /// Per particle (whole-body mode only).
+    pub bodies: Vec<BodyCounts>,
+}
+
+/// A scoring reply.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct ScoreReply {
+    /// Always [`WIRE_VERSION`] when encoded here.
+    pub version: u16,
+    /// The request's id.
+    pub request_id: u64,
+    /// The answering camera.
+    pub camera: String,
+    /// The scores, or why not.
+    pub result: Result<Scores, ScoreError>,
+}
+
+impl ScoreReply {
+    /// A reply of the current version.
+    pub fn new(request_id: u64, camera: &str, result: Result<Scores, ScoreError>) -> Self {
+        Self { version: WIRE_VERSION, request_id, camera: camera.to_owned(), result }
+    }
+
+    /// Encodes to postcard.
+    pub fn encode(&self) -> Vec<u8> {
+        encode(self)
+    }
+
+    /// Decodes.
+    pub fn decode(bytes: &[u8]) -> Result<Self, WireError> {
+        decode(bytes, "score reply")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn requests_and_replies_round_trip() {
+        let e = Ellipsoid {
+            centre_mm: DVec3::new(1.0, 2.0, 3.0),
+            semi_axes_mm: DVec3::new(4.0, 5.0, 6.0),
+            rotation: DQuat::from_rotation_y(0.3),
+        };
+        let w = WireEllipsoid::from(&e);
+        let back = w.to_ellipsoid().unwrap();
+        assert!((back.centre_mm - e.centre_mm).length() < 1e-5 && back.rotation.angle_between(e.rotation) < 1e-6);
+        let req = ScoreRequest::new(9, FrameSelector::Index(4), ScoreMode::Parts, 2, vec![w; 6]);
+        assert_eq!(ScoreRequest::decode(&req.encode()).unwrap(), req);
+        assert_eq!(req.particles(), 3);
+        let odd = ScoreRequest::new(9, FrameSelector::Latest, ScoreMode::Parts, 4, vec![w; 6]);
+        assert!(matches!(ScoreRequest::decode(&odd.encode()), Err(WireError::Size { .. })));
+        let rep = ScoreReply::new(9, "left", Err(ScoreError::TooManyParticles { got: 9, limit: 2 }));
+        assert_eq!(ScoreReply::decode(&rep.encode()).unwrap(), rep);
+        let bad = WireEllipsoid { semi_axes_mm: [0.0, 1.0, 1.0], ..w };
+        assert!(bad.to_ellipsoid().is_none());
+    }
+}

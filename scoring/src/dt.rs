@@ -1,0 +1,117 @@
+//! Exact squared Euclidean distance transform (Felzenszwalb and Huttenlocher, 2012): per
+//! column, then per row, the lower envelope of parabolas. O(pixels); the caller owns all buffers.
+
+/// Stands for "no feature pixel in this line yet".
+pub const FAR: u32 = u32::MAX / 4;
+
+/// Scratch for the 1D transforms (one line's worth).
+#[derive(Debug, Default, Clone)]
+pub struct DtScratch {
+    f: Vec<u32>,
+    d: Vec<u32>,
+    v: Vec<usize>,
+    z: Vec<f64>,
+}
+
+/// The 1D transform of `f` into `d`: `d[p] = min_q (p - q)^2 + f[q]`.
+fn transform_1d(f: &[u32], d: &mut [u32], v: &mut [usize], z: &mut [f64]) {
+    let mut k = 0usize;
+    // The first finite parabola starts the envelope; lines without any stay FAR.
+    let Some(first) = f.iter().position(|&x| x < FAR) else {
+        d.fill(FAR);
+        return;
+    };
+    v[0] = first;
+    z[0] = f64::NEG_INFINITY;
+    z[1] = f64::INFINITY;
+    let fq = |q: usize| f64::from(f[q]) + (q * q) as f64;
+    for (q, &value) in f.iter().enumerate().skip(first + 1) {
+        if value >= FAR {
+            continue;
+        }
+        loop {
+            let vk = v[k];
+            let s = (fq(q) - fq(vk)) / (2.0 * (q as f64 - vk as f64));
+            // z[0] is minus infinity, so this stops at k = 0 at the latest.
+            if s <= z[k] {
+                k -= 1;
+                continue;
+            }
+            k += 1;
+            v[k] = q;
+            z[k] = s;
+            z[k + 1] = f64::INFINITY;
+            break;
+        }
+    }
+    k = 0;
+    for (p, out) in d.iter_mut().enumerate() {
+        while z[k + 1] < p as f64 {
+            k += 1;
+        }
+        let q = v[k];
+        let dp = p.abs_diff(q) as u64;
+        *out = (dp * dp + u64::from(f[q])).min(u64::from(FAR)) as u32;
+    }
+}
+
+/// Squared distance of every pixel to the nearest nonzero pixel of `feature`, into `out`.
+pub fn squared_distance(feature: &[u8], width: usize, out: &mut [u32], scratch: &mut DtScratch) {
+    let height = feature.len() / width;
+    let n = width.max(height);
+    scratch.f.resize(n, 0);
+    scratch.d.resize(n, 0);
+    scratch.v.resize(n, 0);
+    scratch.z.resize(n + 1, 0.0);
+    // Columns.
+    for x in 0..width {
+        for y in 0..height {
+            scratch.f[y] = if feature[y * width + x] != 0 { 0 } else { FAR };
+        }
+        transform_1d(&scratch.f[..height], &mut scratch.d[..height], &mut scratch.v, &mut scratch.z);
+        for y in 0..height {
+            out[y * width + x] = scratch.d[y];
+        }
+    }
+    // Rows.
+    for y in 0..height {
+        let row = &mut out[y * width..(y + 1) * width];
+        scratch.f[..width].copy_from_slice(row);
+        transform_1d(&scratch.f[..width], row, &mut scratch.v, &mut scratch.z);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn brute(feature: &[u8], w: usize) -> Vec<u32> {
+        let h = feature.len() / w;
+        let pts: Vec<(i64, i64)> =
+            (0..feature.len()).filter(|&i| feature[i] != 0).map(|i| ((i % w) as i64, (i / w) as i64)).collect();
+        (0..feature.len())
+            .map(|i| {
+                let (x, y) = ((i % w) as i64, (i / w) as i64);
+                pts.iter().map(|&(px, py)| ((x - px).pow(2) + (y - py).pow(2)) as u32).min().unwrap_or(FAR)
+            })
+            .take(w * h)
+            .collect()
+    }
+
+    #[test]
+    fn matches_brute_force_on_random_images() {
+        let mut rng = ww_model::rng::Rng::new(12);
+        let mut scratch = DtScratch::default();
+        for (w, h, density) in [(37usize, 23usize, 0.02), (64, 48, 0.1), (20, 30, 0.5), (50, 10, 0.003)] {
+            let feature: Vec<u8> = (0..w * h).map(|_| u8::from(rng.uniform() < density) * 255).collect();
+            let mut out = vec![0; w * h];
+            squared_distance(&feature, w, &mut out, &mut scratch);
+            let want = brute(&feature, w);
+            if feature.iter().any(|&f| f != 0) {
+                assert_eq!(out, want, "{w}x{h} density {density}");
+            } else {
+                assert!(out.iter().all(|&d| d >= FAR));
+            }
+        }
+    }
+}

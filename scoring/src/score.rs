@@ -1,0 +1,296 @@
+//! The fast scorer: per part, the rows its outline conic spans (O(rows)). On each row: the
+//! inside run, and the boundary as runs (the span's two ends, and the stretches the rows above
+//! and below do not cover), all counted with prefix sums of the feature, the distance map and
+//! the matched flags. Identical to [`crate::reference`]: the same spans as the per-pixel test
+//! (model/src/quadric/conic.rs) and integer sums; tested to be.
+
+use glam::{DMat3, DMat4, DVec3};
+use ww_model::camera::PinholeCamera;
+use ww_model::quadric::{Conic, Ellipsoid, NEAR_PLANE_MM, Quadric};
+use ww_model::wire::{BodyCounts, PartCounts};
+
+use crate::maps::FeatureMaps;
+
+/// A part's rows in the image: unclipped spans from `top`, empty rows as `(1, 0)`; the rows
+/// just outside the image come from the conic (a boundary pixel on the image's edge needs them).
+#[derive(Debug, Default, Clone)]
+struct PartSpans {
+    top: i32,
+    spans: Vec<(i32, i32)>,
+    depth: f64,
+    conic: Option<Conic>,
+    height: i32,
+}
+
+impl PartSpans {
+    fn at(&self, row: i32) -> Option<(i32, i32)> {
+        if row < 0 || row >= self.height {
+            return self.conic.as_ref().and_then(|c| c.row_span_fast(row)).map(|s| (s.first_col, s.last_col));
+        }
+        let i = row - self.top;
+        if i < 0 { None } else { self.spans.get(i as usize).copied().filter(|s| s.0 <= s.1) }
+    }
+}
+
+/// Scores ellipsoids against one camera's maps; reuses its buffers across calls.
+#[derive(Debug, Clone)]
+pub struct Scorer {
+    camera_from_world: DMat4,
+    world_from_camera_t: DMat4,
+    k_inverse: DMat3,
+    parts: Vec<PartSpans>,
+    runs: Vec<(i32, i32)>,
+    scratch: Vec<(i32, i32)>,
+}
+
+/// `a \ b` for inclusive integer intervals, pushed into `out` (up to two pieces).
+fn subtract(a: (i32, i32), b: Option<(i32, i32)>, out: &mut Vec<(i32, i32)>) {
+    match b {
+        None => out.push(a),
+        Some((b0, b1)) => {
+            if b1 < a.0 || b0 > a.1 {
+                out.push(a);
+            } else {
+                if a.0 < b0 {
+                    out.push((a.0, b0 - 1));
+                }
+                if b1 < a.1 {
+                    out.push((b1 + 1, a.1));
+                }
+            }
+        }
+    }
+}
+
+/// Sorts and merges overlapping or touching intervals in place.
+fn merge(runs: &mut Vec<(i32, i32)>) {
+    runs.sort_unstable();
+    let mut w = 0;
+    for r in 0..runs.len() {
+        if w > 0 && runs[r].0 <= runs[w - 1].1 + 1 {
+            runs[w - 1].1 = runs[w - 1].1.max(runs[r].1);
+        } else {
+            runs[w] = runs[r];
+            w += 1;
+        }
+    }
+    runs.truncate(w);
+}
+
+impl Scorer {
+    /// A scorer for one camera's pinhole view.
+    pub fn new(view: &PinholeCamera) -> Self {
+        let camera_from_world = view.camera_from_world();
+        Self {
+            camera_from_world,
+            world_from_camera_t: camera_from_world.inverse().transpose(),
+            k_inverse: view.k_inverse(),
+            parts: Vec::new(),
+            runs: Vec::new(),
+            scratch: Vec::new(),
+        }
+    }
+
+    /// Camera-space depth of an ellipsoid's centre, mm (the occlusion order).
+    pub fn depth(&self, e: &Ellipsoid) -> f64 {
+        self.camera_from_world.transform_point3(e.centre_mm).z
+    }
+
+    /// The outline conic of a world ellipsoid in this camera (None: behind or around it). The
+    /// camera-space quadric is eq. 18 with the inverse transform precomputed; the near-plane test
+    /// uses the ellipsoid's own extent along the camera's z.
+    pub fn conic(&self, e: &Ellipsoid) -> Option<Conic> {
+        let m = &self.camera_from_world;
+        let z_row = DVec3::new(m.x_axis.z, m.y_axis.z, m.z_axis.z);
+        let z_centre = z_row.dot(e.centre_mm) + m.w_axis.z;
+        // Extent along z: |S R^T z_row| for x = c + R S u, |u| = 1.
+        let local = e.rotation.inverse() * z_row * e.semi_axes_mm;
+        if z_centre - local.length() < NEAR_PLANE_MM {
+            return None;
+        }
+        let q = e.quadric().0;
+        let q_cam = Quadric(self.world_from_camera_t * q * self.world_from_camera_t.transpose());
+        let (a, b, c) = q_cam.blocks();
+        if c <= 0.0 {
+            return None;
+        }
+        let bbt = DMat3::from_cols(b * b.x, b * b.y, b * b.z);
+        Some(Conic::from_matrix(self.k_inverse.transpose() * (bbt - a * c) * self.k_inverse))
+    }
+
+    /// Scores one part on its own.
+    pub fn score_part(&mut self, maps: &FeatureMaps, e: &Ellipsoid) -> PartCounts {
+        let mut out = [PartCounts::default()];
+        self.score_particle(maps, std::slice::from_ref(e), false, &mut out);
+        out[0]
+    }
+
+    /// Scores the parts of one particle into `out` (one entry per part). With `occlusion`, a
+    /// part's boundary pixels inside a nearer part (by centre depth) are left out, and the
+    /// union's counts are returned.
+    pub fn score_particle(
+        &mut self,
+        maps: &FeatureMaps,
+        parts: &[Ellipsoid],
+        occlusion: bool,
+        out: &mut [PartCounts],
+    ) -> BodyCounts {
+        let (w, h) = (maps.width() as i32, maps.height() as i32);
+        self.parts.resize_with(parts.len(), PartSpans::default);
+        // First every part's spans, inside counts and depth; then the boundaries.
+        for (i, e) in parts.iter().enumerate() {
+            let conic = self.conic(e);
+            let depth = self.depth(e);
+            let p = &mut self.parts[i];
+            p.spans.clear();
+            p.top = 0;
+            p.depth = f64::INFINITY;
+            p.conic = conic;
+            p.height = h;
+            out[i] = PartCounts::default();
+            let Some(conic) = conic else { continue };
+            p.depth = depth;
+            let mut first_row = None;
+            for span in conic.row_spans_fast(h as u32) {
+                let top = *first_row.get_or_insert(span.row);
+                while p.spans.len() < (span.row - top) as usize {
+                    p.spans.push((1, 0));
+                }
+                p.spans.push((span.first_col, span.last_col));
+                let (x0, x1) = (span.first_col.max(0), span.last_col.min(w - 1));
+                if x0 <= x1 {
+                    out[i].inside += (x1 - x0 + 1) as u32;
+                    out[i].inside_feature += maps.row_count(span.row as usize, x0 as usize, x1 as usize);
+                }
+            }
+            p.top = first_row.unwrap_or(0);
+            out[i].projected = !p.spans.is_empty();
+        }
+        for (i, counts) in out.iter_mut().enumerate().take(parts.len()) {
+            if !counts.projected {
+                continue;
+            }
+            let (top, n) = (self.parts[i].top, self.parts[i].spans.len() as i32);
+            for y in top.max(0)..(top + n).min(h) {
+                let Some((a, b)) = self.parts[i].at(y) else { continue };
+                let (above, below) = (self.parts[i].at(y - 1), self.parts[i].at(y + 1));
+                if occlusion {
+                    self.occluded_boundary(i, y, (a, b), above, below, maps, counts);
+                    continue;
+                }
+                // Boundary: the span's ends, and what the rows above and below do not cover.
+                // Those pieces start at `a` or end at `b`, so they merge into [a, l] and [r, b].
+                let (ua, ub) = above.unwrap_or((i32::MAX, i32::MIN));
+                let (da, db) = below.unwrap_or((i32::MAX, i32::MIN));
+                let l = a.max(b.min(ua.max(da).saturating_sub(1)));
+                let r = b.min(a.max(ub.min(db).saturating_add(1)));
+                if r <= l + 1 {
+                    add_run(maps, y, a, b, w, counts);
+                } else {
+                    add_run(maps, y, a, l, w, counts);
+                    add_run(maps, y, r, b, w, counts);
+                }
+            }
+        }
+        if occlusion { self.union(maps) } else { BodyCounts::default() }
+    }
+
+    /// Whole-body mode: the boundary runs of part `i` on row `y`, less the pixels inside nearer
+    /// parts.
+    #[allow(clippy::too_many_arguments)]
+    fn occluded_boundary(
+        &mut self,
+        i: usize,
+        y: i32,
+        (a, b): (i32, i32),
+        above: Option<(i32, i32)>,
+        below: Option<(i32, i32)>,
+        maps: &FeatureMaps,
+        counts: &mut PartCounts,
+    ) {
+        self.runs.clear();
+        self.runs.push((a, a));
+        self.runs.push((b, b));
+        subtract((a, b), above, &mut self.runs);
+        subtract((a, b), below, &mut self.runs);
+        merge(&mut self.runs);
+        let depth = self.parts[i].depth;
+        for (j, other) in self.parts.iter().enumerate() {
+            if j == i || other.depth >= depth {
+                continue;
+            }
+            let Some(cover) = other.at(y) else { continue };
+            self.scratch.clear();
+            for &r in &self.runs {
+                subtract(r, Some(cover), &mut self.scratch);
+            }
+            std::mem::swap(&mut self.runs, &mut self.scratch);
+        }
+        for &(r0, r1) in &self.runs {
+            add_run(maps, y, r0, r1, maps.width() as i32, counts);
+        }
+    }
+
+    /// Pixels and feature pixels inside the union of the stored parts.
+    fn union(&mut self, maps: &FeatureMaps) -> BodyCounts {
+        let (w, h) = (maps.width() as i32, maps.height() as i32);
+        let live = || self.parts.iter().filter(|p| !p.spans.is_empty());
+        let (Some(top), Some(bottom)) =
+            (live().map(|p| p.top).min(), live().map(|p| p.top + p.spans.len() as i32).max())
+        else {
+            return BodyCounts::default();
+        };
+        let mut body = BodyCounts::default();
+        for y in top.max(0)..bottom.min(h) {
+            self.runs.clear();
+            for p in &self.parts {
+                if let Some((a, b)) = p.at(y) {
+                    let (a, b) = (a.max(0), b.min(w - 1));
+                    if a <= b {
+                        self.runs.push((a, b));
+                    }
+                }
+            }
+            merge(&mut self.runs);
+            for &(a, b) in &self.runs {
+                body.union_inside += (b - a + 1) as u32;
+                body.union_feature += maps.row_count(y as usize, a as usize, b as usize);
+            }
+        }
+        body
+    }
+}
+
+/// Counts the boundary run `x0..=x1` of row `y` (clipped to the image).
+#[inline]
+fn add_run(maps: &FeatureMaps, y: i32, x0: i32, x1: i32, w: i32, counts: &mut PartCounts) {
+    let (x0, x1) = (x0.max(0), x1.min(w - 1));
+    if x0 > x1 {
+        return;
+    }
+    let [_, dist, matched] = maps.row_sums(y as usize, x0 as usize, x1 as usize);
+    counts.boundary += (x1 - x0 + 1) as u32;
+    counts.boundary_matched += matched;
+    counts.boundary_dist_sum += dist;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn interval_arithmetic() {
+        let mut out = Vec::new();
+        subtract((0, 10), Some((3, 5)), &mut out);
+        assert_eq!(out, [(0, 2), (6, 10)]);
+        out.clear();
+        subtract((0, 10), Some((-5, 20)), &mut out);
+        assert!(out.is_empty());
+        subtract((0, 10), None, &mut out);
+        subtract((4, 4), Some((0, 3)), &mut out);
+        assert_eq!(out, [(0, 10), (4, 4)]);
+        let mut runs = vec![(5, 5), (0, 2), (3, 4), (9, 9), (1, 1)];
+        merge(&mut runs);
+        assert_eq!(runs, [(0, 5), (9, 9)]);
+    }
+}

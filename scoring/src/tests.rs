@@ -1,0 +1,158 @@
+//! The fast scorer against the per-pixel reference, on random ellipsoids in every camera.
+
+use std::path::Path;
+
+use glam::{DQuat, DVec3};
+use ww_model::camera::PinholeCamera;
+use ww_model::config::Booth;
+use ww_model::quadric::Ellipsoid;
+use ww_model::rng::Rng;
+use ww_model::wire::PartCounts;
+
+use super::*;
+
+fn views() -> Vec<PinholeCamera> {
+    let booth = Booth::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../config/booth.toml")).unwrap();
+    booth.cameras().iter().map(|c| booth.pinhole(c)).collect()
+}
+
+/// A feature image with blobs, lines and noise, like a motion-edge frame.
+fn feature_image(rng: &mut Rng, w: usize, h: usize) -> Vec<u8> {
+    let mut f = vec![0u8; w * h];
+    for _ in 0..40 {
+        let (x0, y0) = (rng.below(w), rng.below(h));
+        let (len, horizontal) = (rng.below(120) + 5, rng.uniform() < 0.5);
+        for k in 0..len {
+            let (x, y) = if horizontal { (x0 + k, y0) } else { (x0, y0 + k) };
+            if x < w && y < h {
+                f[y * w + x] = 255;
+            }
+        }
+    }
+    for v in f.iter_mut() {
+        if rng.uniform() < 0.01 {
+            *v = 255;
+        }
+    }
+    f
+}
+
+fn random_part(rng: &mut Rng) -> Ellipsoid {
+    Ellipsoid {
+        centre_mm: DVec3::new(rng.range(-500.0, 500.0), rng.range(700.0, 2000.0), rng.range(600.0, 1400.0)),
+        semi_axes_mm: DVec3::new(rng.range(20.0, 250.0), rng.range(20.0, 120.0), rng.range(20.0, 120.0)),
+        rotation: rng.rotation(),
+    }
+}
+
+#[test]
+fn fast_parts_scores_equal_the_per_pixel_reference() {
+    let mut rng = Rng::new(99);
+    let mut checked = 0;
+    for view in views() {
+        let (w, h) = (view.width_px as usize, view.height_px as usize);
+        let mut maps = FeatureMaps::new(12, 2.0);
+        maps.build(&feature_image(&mut rng, w, h), w);
+        let mut scorer = Scorer::new(&view);
+        for _ in 0..60 {
+            let parts = [random_part(&mut rng), random_part(&mut rng)];
+            let mut fast = [PartCounts::default(); 2];
+            let mut slow = [PartCounts::default(); 2];
+            scorer.score_particle(&maps, &parts, false, &mut fast);
+            reference::score_particle(&scorer, &maps, &parts, false, &mut slow);
+            assert_eq!(fast, slow, "{}: {parts:?}", view.name);
+            checked += usize::from(fast[0].boundary > 0 && fast[0].inside_feature > 0);
+        }
+    }
+    assert!(checked > 100, "the parts must overlap features ({checked})");
+}
+
+#[test]
+fn fast_whole_body_scores_with_occlusion_equal_the_reference() {
+    let mut rng = Rng::new(5);
+    for view in views() {
+        let (w, h) = (view.width_px as usize, view.height_px as usize);
+        let mut maps = FeatureMaps::new(12, 2.0);
+        maps.build(&feature_image(&mut rng, w, h), w);
+        let mut scorer = Scorer::new(&view);
+        for _ in 0..10 {
+            // Six overlapping parts around one place, as a body.
+            let centre = DVec3::new(rng.range(-200.0, 200.0), rng.range(1100.0, 1500.0), rng.range(800.0, 1200.0));
+            let parts: Vec<Ellipsoid> = (0..6)
+                .map(|_| Ellipsoid {
+                    centre_mm: centre + DVec3::new(rng.normal(), rng.normal(), rng.normal()) * 150.0,
+                    ..random_part(&mut rng)
+                })
+                .collect();
+            let mut fast = [PartCounts::default(); 6];
+            let mut slow = [PartCounts::default(); 6];
+            let fast_body = scorer.score_particle(&maps, &parts, true, &mut fast);
+            let slow_body = reference::score_particle(&scorer, &maps, &parts, true, &mut slow);
+            assert_eq!(fast, slow, "{}", view.name);
+            assert_eq!(fast_body, slow_body, "{}", view.name);
+            // Occlusion removes edges: without it there are at least as many.
+            let mut open = [PartCounts::default(); 6];
+            scorer.score_particle(&maps, &parts, false, &mut open);
+            assert!(open.iter().zip(&fast).all(|(o, f)| o.boundary >= f.boundary));
+        }
+    }
+}
+
+#[test]
+fn a_part_on_a_drawn_outline_matches_its_edges() {
+    // Draw the exact boundary of a part as the feature: every boundary pixel matches, and the
+    // inside holds exactly the boundary's feature pixels.
+    let view = &views()[1];
+    let (w, h) = (view.width_px as usize, view.height_px as usize);
+    let part = Ellipsoid {
+        centre_mm: DVec3::new(0.0, 1300.0, 1000.0),
+        semi_axes_mm: DVec3::new(60.0, 200.0, 60.0),
+        rotation: DQuat::IDENTITY,
+    };
+    let mut scorer = Scorer::new(view);
+    let conic = scorer.conic(&part).unwrap();
+    let mut f = vec![0u8; w * h];
+    for y in 0..h as i32 {
+        for x in 0..w as i32 {
+            let inside = conic.is_inside(x, y);
+            let edge = inside
+                && (!conic.is_inside(x - 1, y)
+                    || !conic.is_inside(x + 1, y)
+                    || !conic.is_inside(x, y - 1)
+                    || !conic.is_inside(x, y + 1));
+            if edge {
+                f[y as usize * w + x as usize] = 255;
+            }
+        }
+    }
+    let mut maps = FeatureMaps::new(12, 2.0);
+    maps.build(&f, w);
+    let c = scorer.score_part(&maps, &part);
+    let mut r = [PartCounts::default()];
+    reference::score_particle(&scorer, &maps, &[part], false, &mut r);
+    assert_eq!(c, r[0], "fast and reference");
+    assert!(c.projected && c.boundary > 50);
+    assert_eq!(c.boundary_matched, c.boundary);
+    assert_eq!(c.boundary_dist_sum, 0);
+    assert_eq!(c.inside_feature, c.boundary);
+    assert_eq!(maps.feature_total(), c.boundary);
+    // Moved 40 mm across the image (along the camera's row axis), the edges leave the feature.
+    let across = DVec3::new(0.520781, 0.017234, -0.853517);
+    let moved = Ellipsoid { centre_mm: part.centre_mm + across * 40.0, ..part };
+    let m = scorer.score_part(&maps, &moved);
+    assert!(m.boundary_matched < c.boundary_matched / 2, "{m:?}");
+}
+
+#[test]
+fn parts_behind_the_camera_do_not_project() {
+    let view = &views()[0];
+    let mut maps = FeatureMaps::new(12, 2.0);
+    maps.build(&vec![0u8; (view.width_px * view.height_px) as usize], view.width_px as usize);
+    let mut scorer = Scorer::new(view);
+    let behind = Ellipsoid {
+        centre_mm: DVec3::new(0.0, 2600.0, -800.0),
+        semi_axes_mm: DVec3::splat(50.0),
+        rotation: DQuat::IDENTITY,
+    };
+    assert_eq!(scorer.score_part(&maps, &behind), PartCounts::default());
+}
