@@ -56,7 +56,9 @@ fn realtime_publishing_delivers_every_camera_and_the_truth() {
     let t = truth.recv_timeout(TIMEOUT).unwrap().expect("truth arrives");
     assert_eq!(t.encoding(), &zenoh::bytes::Encoding::APPLICATION_JSON);
     let v: serde_json::Value = serde_json::from_slice(&t.payload().to_bytes()).unwrap();
-    assert!(v["frame"].as_u64().is_some() && v["joints_mm"]["left_palm"].as_array().unwrap().len() == 3, "{v}");
+    assert!(v["joints_mm"]["left_palm"].as_array().unwrap().len() == 3, "{v}");
+    // The empty booth comes first, and the truth carries the raw frames' index.
+    assert!(v["frame"].as_u64().unwrap() >= ww_sim::EMPTY_BOOTH_FRAMES, "{v}");
     let (status, out) = publisher.wait_output(TIMEOUT);
     assert!(status.success());
     assert!(out.contains("published 6 frames"), "{out}");
@@ -79,6 +81,8 @@ fn lockstep_waits_for_a_slow_tracker() {
             "--lockstep",
             "--frames",
             "5",
+            "--empty-frames",
+            "0",
             "--wait-tracker",
             "--connect",
             &endpoint,

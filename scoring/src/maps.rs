@@ -1,7 +1,15 @@
 //! The per-frame scoring maps an agent builds once from the feature image: row prefix sums of
-//! the feature and each pixel's distance to the nearest feature pixel (1/16 px, capped).
+//! the feature and each pixel's distance to the nearest edge pixel (1/16 px, capped).
+//!
+//! A feature image has two levels (plugins/README.md): [`EDGE`] (255) marks edges, any other
+//! nonzero value marks a feature region without an edge (a silhouette's interior). Inside counts
+//! and the whole-body coverage count every nonzero pixel; the boundary match measures the
+//! distance to edge pixels only. Plugins that only output 0 and 255 have edges everywhere.
 
 use crate::dt::{DtScratch, squared_distance};
+
+/// The feature value of an edge pixel; other nonzero values are region without an edge.
+pub const EDGE: u8 = 255;
 
 /// Distances are stored in 1/16 pixel.
 pub const DIST_SCALE: u32 = 16;
@@ -12,6 +20,7 @@ pub struct FeatureMaps {
     width: usize,
     height: usize,
     feature: Vec<u8>,
+    edge: Vec<u8>,
     /// Per row, `width + 1` prefix sums of (feature, distance, matched), interleaved so one
     /// cache line serves all three lookups of a run.
     prefix: Vec<[u32; 3]>,
@@ -31,8 +40,8 @@ impl FeatureMaps {
         Self { cap_px, tolerance_16: (tolerance_px * DIST_SCALE as f32).round() as u16, ..Self::default() }
     }
 
-    /// Builds the maps from a feature image (`width * height` bytes, nonzero = feature),
-    /// reusing every buffer.
+    /// Builds the maps from a feature image (`width * height` bytes: nonzero = feature,
+    /// [`EDGE`] = edge), reusing every buffer.
     pub fn build(&mut self, feature: &[u8], width: usize) {
         let height = feature.len() / width;
         let n = width * height;
@@ -40,8 +49,10 @@ impl FeatureMaps {
         self.height = height;
         self.feature.clear();
         self.feature.extend(feature[..n].iter().map(|&f| u8::from(f != 0)));
+        self.edge.clear();
+        self.edge.extend(feature[..n].iter().map(|&f| u8::from(f == EDGE)));
         self.squared.resize(n, 0);
-        squared_distance(&self.feature, width, &mut self.squared, &mut self.scratch);
+        squared_distance(&self.edge, width, &mut self.squared, &mut self.scratch);
         let cap = u32::from(self.cap_px);
         let lut_len = (cap * cap + 1) as usize;
         if self.lut.len() != lut_len {
@@ -95,7 +106,7 @@ impl FeatureMaps {
         self.run(y, x0, x1, 2)
     }
 
-    /// Whether pixel `(x, y)` is within the tolerance of a feature pixel.
+    /// Whether pixel `(x, y)` is within the tolerance of an edge pixel.
     pub fn is_matched(&self, x: usize, y: usize) -> bool {
         self.dist(x, y) <= self.tolerance_16
     }
@@ -125,7 +136,7 @@ impl FeatureMaps {
         self.run(y, x0, x1, 0)
     }
 
-    /// Distance of pixel `(x, y)` to the nearest feature pixel, 1/16 px, capped.
+    /// Distance of pixel `(x, y)` to the nearest edge pixel, 1/16 px, capped.
     pub fn dist(&self, x: usize, y: usize) -> u16 {
         self.dist[y * self.width + x]
     }
@@ -160,6 +171,16 @@ mod tests {
         assert_eq!(m.row_dist(5, 4, 6), 36 + 32 + 36, "sqrt(5), 2, sqrt(5) px in 1/16 px");
         assert_eq!(m.row_matched(5, 0, 19), 3, "columns 5, 9 and 19 of row 5 are within 2 px");
         assert!(m.is_matched(6, 4) && !m.is_matched(0, 9));
+        // Region pixels (nonzero, not 255) count as feature but are no edges.
+        let mut r = vec![0u8; w * h];
+        r[2 * w + 2] = 128;
+        r[2 * w + 3] = EDGE;
+        let mut m2 = FeatureMaps::new(4, 2.0);
+        m2.build(&r, w);
+        assert_eq!(m2.feature_total(), 2);
+        assert!(m2.is_feature(2, 2) && m2.is_feature(3, 2));
+        assert_eq!(m2.dist(3, 2), 0);
+        assert_eq!(m2.dist(2, 2), 16, "one pixel from the edge pixel, not zero on the region pixel");
         // Rebuilding reuses buffers and forgets the old frame.
         m.build(&vec![0u8; w * h], w);
         assert_eq!(m.feature_total(), 0);

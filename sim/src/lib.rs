@@ -25,6 +25,10 @@ pub use render::{RenderStats, Renderer};
 pub use scenario::Scenario;
 pub use subject::{Skeleton, SubjectDims};
 
+/// Frames of the empty booth shown before the person (publishing and `ww eval`): a person
+/// steps into a running booth, and background models learn from these frames.
+pub const EMPTY_BOOTH_FRAMES: u64 = 40;
+
 /// Why the sim cannot run a scenario.
 #[derive(Debug, Error)]
 pub enum SimError {

@@ -3,6 +3,11 @@
 //! (`{prefix}/sim/truth`, JSON) per frame, either in real time or in lockstep with the
 //! consumers.
 //!
+//! The booth is shown empty for `empty_frames` frames first: a person steps into a running
+//! booth, and background models (the silhouette plugin) learn from those frames. Frame indices
+//! on the wire increase for the whole run (across the prelude and `repeat`), and the truth of a
+//! frame carries the same index as its raw frames.
+//!
 //! Lockstep: after frame k the publisher waits until the tracker (if one holds its liveliness
 //! token) has published `{prefix}/hands` for frame k, or else until every live camera agent has
 //! reported frame k in its status. With nobody listening it runs flat out. A consumer that does
@@ -39,8 +44,10 @@ pub struct PublishOptions {
     pub pacing: Pacing,
     /// Start again at frame 0 after the last frame.
     pub repeat: bool,
-    /// Stop after this many published frames.
+    /// Stop after this many frames with the person (the empty prelude not counted).
     pub max_frames: Option<u64>,
+    /// Frames of the empty booth before the person appears.
+    pub empty_frames: u64,
     /// Lockstep: how long to wait for the consumers per frame.
     pub ack_timeout: Duration,
     /// Print a progress line every second to stderr.
@@ -57,6 +64,7 @@ impl Default for PublishOptions {
             pacing: Pacing::Realtime,
             repeat: false,
             max_frames: None,
+            empty_frames: crate::EMPTY_BOOTH_FRAMES,
             ack_timeout: Duration::from_secs(2),
             progress: true,
             wait_agents: 0,
@@ -68,7 +76,7 @@ impl Default for PublishOptions {
 /// What a run did.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct PublishReport {
-    /// Frames published (each on every camera).
+    /// Frames with the person published (each on every camera).
     pub frames: u64,
     /// Frames skipped to keep real time.
     pub skipped: u64,
@@ -176,22 +184,24 @@ pub fn publish(
         .collect();
     let start = Instant::now();
     let mut report = PublishReport::default();
-    let (mut last_progress, mut frame, mut published_since) = (Instant::now(), 0u64, 0u64);
+    let (mut last_progress, mut published_since) = (Instant::now(), 0u64);
+    // `seq` is the wire frame index; the scenario frame follows from it.
+    let mut seq = 0u64;
     // Real time: tick t is due at start + t * period.
     let mut tick = 0u64;
     while !stop.load(Ordering::Relaxed) {
-        if frame >= n {
-            if !opts.repeat {
-                break;
-            }
-            frame = 0;
-        }
+        let scene = seq.checked_sub(opts.empty_frames);
+        let frame = match scene {
+            Some(k) if k >= n && !opts.repeat => break,
+            Some(k) => Some(k % n),
+            None => None,
+        };
         let capture_us = now_us();
         render_all(sim, frame, &mut buffers);
         for (cam, publisher) in publishers.iter().enumerate() {
             let (w, h) = sim.frame_size(cam);
             let raw = RawFrame::new(
-                frame,
+                seq,
                 capture_us,
                 w as u32,
                 h as u32,
@@ -202,9 +212,11 @@ pub fn publish(
             buffers[cam].1 = raw.pixels;
             publisher.put(bytes).wait().map_err(zerr(format!("put {}", keys.cam_raw(&names[cam]))))?;
         }
-        let truth = serde_json::to_vec(&sim.truth(frame)).unwrap_or_default();
-        truth_pub.put(truth).wait().map_err(zerr("put truth"))?;
-        report.frames += 1;
+        if let Some(k) = frame {
+            let truth = crate::Truth { frame: seq, ..sim.truth(k) };
+            truth_pub.put(serde_json::to_vec(&truth).unwrap_or_default()).wait().map_err(zerr("put truth"))?;
+            report.frames += 1;
+        }
         published_since += 1;
         if opts.max_frames.is_some_and(|m| report.frames >= m) {
             break;
@@ -214,20 +226,20 @@ pub fn publish(
                 let (lock, cvar) = &*acks;
                 let guard = lock.lock().unwrap_or_else(|e| e.into_inner());
                 let (guard, timeout) = cvar
-                    .wait_timeout_while(guard, opts.ack_timeout, |a| !a.done(frame) && !stop.load(Ordering::Relaxed))
+                    .wait_timeout_while(guard, opts.ack_timeout, |a| !a.done(seq) && !stop.load(Ordering::Relaxed))
                     .unwrap_or_else(|e| e.into_inner());
                 drop(guard);
                 if timeout.timed_out() {
                     report.stalls += 1;
                 }
-                frame += 1;
+                seq += 1;
             }
             Pacing::Realtime => {
                 // Publish the frame due next; frames whose time has already passed are skipped.
                 let now_tick = (start.elapsed().as_secs_f64() / period.as_secs_f64()).floor() as u64;
                 let next = (tick + 1).max(now_tick);
                 report.skipped += next - (tick + 1);
-                frame += next - tick;
+                seq += next - tick;
                 tick = next;
                 if let Some(wait) = (start + period.mul_f64(tick as f64)).checked_duration_since(Instant::now()) {
                     std::thread::sleep(wait);
@@ -236,7 +248,8 @@ pub fn publish(
         }
         if opts.progress && last_progress.elapsed() >= Duration::from_secs(1) {
             let fps = published_since as f64 / last_progress.elapsed().as_secs_f64();
-            eprintln!("sim: frame {frame}/{n}, {fps:.1} fps, {} skipped, {} stalls", report.skipped, report.stalls);
+            let at = frame.map_or_else(|| "empty booth".to_owned(), |k| format!("frame {k}/{n}"));
+            eprintln!("sim: {at}, {fps:.1} fps, {} skipped, {} stalls", report.skipped, report.stalls);
             last_progress = Instant::now();
             published_since = 0;
         }
@@ -245,11 +258,11 @@ pub fn publish(
     Ok(report)
 }
 
-/// Renders every camera's frame, one thread per camera.
-fn render_all(sim: &Sim, frame: u64, buffers: &mut [(SimScratch, Vec<u8>)]) {
+/// Renders every camera's frame (the empty booth for `None`), one thread per camera.
+fn render_all(sim: &Sim, frame: Option<u64>, buffers: &mut [(SimScratch, Vec<u8>)]) {
     std::thread::scope(|s| {
         for (cam, (scratch, out)) in buffers.iter_mut().enumerate() {
-            s.spawn(move || sim.render(cam, frame, true, scratch, out));
+            s.spawn(move || sim.render(cam, frame.unwrap_or(0), frame.is_some(), scratch, out));
         }
     });
 }

@@ -3,6 +3,8 @@
 
 use std::path::PathBuf;
 
+use ww_model::config::Scheme;
+
 /// The booth file used when `--booth` is not given.
 pub const DEFAULT_BOOTH: &str = "config/booth.toml";
 
@@ -72,5 +74,57 @@ mod tests {
         assert!(pixel("1,inf").unwrap_err().contains("finite"));
         assert_eq!(named_pixel("left:1,2").unwrap(), ("left".to_owned(), [1.0, 2.0]));
         assert!(named_pixel("1,2").unwrap_err().contains("NAME:U,V"));
+    }
+}
+
+/// The folder of the shipped scenarios.
+pub const SCENARIO_DIR: &str = "config/scenarios";
+
+/// `--scenario S`: a path to any scenario file, or the name of a shipped one (`gestures` means
+/// config/scenarios/gestures.toml).
+pub fn scenario(s: &str) -> Result<PathBuf, String> {
+    let path = PathBuf::from(s);
+    if path.exists() {
+        return Ok(path);
+    }
+    let is_name = !s.is_empty() && !s.contains(['/', '\\']) && path.extension().is_none();
+    if is_name {
+        let shipped = PathBuf::from(SCENARIO_DIR).join(format!("{s}.toml"));
+        if shipped.exists() {
+            return Ok(shipped);
+        }
+    }
+    let known = std::fs::read_dir(SCENARIO_DIR)
+        .map(|dir| {
+            let mut names: Vec<String> = dir
+                .filter_map(|e| e.ok()?.path().file_stem()?.to_str().map(str::to_owned))
+                .filter(|n| n != "README")
+                .collect();
+            names.sort();
+            names.join(", ")
+        })
+        .unwrap_or_default();
+    if known.is_empty() {
+        Err(format!("{s} is not a file (run ww from the repository root to use shipped scenario names)"))
+    } else {
+        Err(format!("{s} is neither a file nor a shipped scenario ({known})"))
+    }
+}
+
+/// A particle-filter scheme on the command line.
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum SchemeArg {
+    /// Chained filters: root, shoulders, elbows (the thesis's scheme B).
+    Decomposed,
+    /// One filter over the whole upper body (scheme A).
+    Whole,
+}
+
+impl From<SchemeArg> for Scheme {
+    fn from(s: SchemeArg) -> Self {
+        match s {
+            SchemeArg::Decomposed => Self::Decomposed,
+            SchemeArg::Whole => Self::Whole,
+        }
     }
 }

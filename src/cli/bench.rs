@@ -12,7 +12,7 @@ pub enum BenchCommand {
     /// The fast scorer against the per-pixel reference on realistic particles.
     Scoring {
         /// Scenario whose frames and truth are used.
-        #[arg(long, default_value = "config/scenarios/gestures.toml")]
+        #[arg(long, default_value = "gestures", value_parser = super::args::scenario)]
         scenario: PathBuf,
         /// Camera name.
         #[arg(long, default_value = "right")]

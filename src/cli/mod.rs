@@ -4,9 +4,11 @@ mod agent;
 mod args;
 mod bench;
 mod camera;
+mod eval;
 mod plugin;
 mod router;
 mod sim;
+mod tracker;
 
 use std::process::ExitCode;
 
@@ -38,6 +40,10 @@ enum Command {
     /// Benchmarks that print ratios measured side by side.
     #[command(subcommand)]
     Bench(bench::BenchCommand),
+    /// Evaluate the tracker on a scenario against its ground truth (the thesis's tables).
+    Eval(eval::EvalArgs),
+    /// The tracker: finds the person in every agent's features, publishes head and hands.
+    Tracker(tracker::TrackerArgs),
 }
 
 impl Cli {
@@ -50,6 +56,8 @@ impl Cli {
             Command::Router(c) => c.run(),
             Command::Agent(c) => c.run(),
             Command::Bench(c) => c.run(),
+            Command::Eval(c) => c.run(),
+            Command::Tracker(c) => c.run(),
         }
     }
 }

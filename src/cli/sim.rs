@@ -15,8 +15,8 @@ use super::args::BoothArg;
 pub enum SimCommand {
     /// Render one camera frame to a PNG.
     Render {
-        /// Scenario file.
-        #[arg(long)]
+        /// Scenario: a file, or a shipped name such as gestures.
+        #[arg(long, value_parser = super::args::scenario)]
         scenario: PathBuf,
         /// Camera name from the booth file.
         #[arg(long)]
@@ -35,8 +35,8 @@ pub enum SimCommand {
     },
     /// Print the ground truth of a frame as JSON (joints in mm, booth frame).
     Truth {
-        /// Scenario file.
-        #[arg(long)]
+        /// Scenario: a file, or a shipped name such as gestures.
+        #[arg(long, value_parser = super::args::scenario)]
         scenario: PathBuf,
         /// Frame index (0-based).
         #[arg(long)]
@@ -46,8 +46,8 @@ pub enum SimCommand {
     },
     /// Publish every camera's raw frames and the ground truth over Zenoh.
     Publish {
-        /// Scenario file.
-        #[arg(long)]
+        /// Scenario: a file, or a shipped name such as gestures.
+        #[arg(long, value_parser = super::args::scenario)]
         scenario: PathBuf,
         /// Pace at the scenario's frame rate, skipping frames when behind (the default).
         #[arg(long, conflicts_with = "lockstep")]
@@ -58,9 +58,12 @@ pub enum SimCommand {
         /// Start again from frame 0 at the end.
         #[arg(long)]
         repeat: bool,
-        /// Stop after this many frames.
+        /// Stop after this many frames with the person.
         #[arg(long)]
         frames: Option<u64>,
+        /// Frames of the empty booth before the person steps in (background models learn).
+        #[arg(long, default_value_t = ww_sim::EMPTY_BOOTH_FRAMES)]
+        empty_frames: u64,
         /// Wait for this many camera agents before the first frame.
         #[arg(long, default_value_t = 0)]
         wait_agents: usize,
@@ -77,8 +80,8 @@ pub enum SimCommand {
     },
     /// Render every frame of one camera as a PNG sequence.
     Video {
-        /// Scenario file.
-        #[arg(long)]
+        /// Scenario: a file, or a shipped name such as gestures.
+        #[arg(long, value_parser = super::args::scenario)]
         scenario: PathBuf,
         /// Camera name from the booth file.
         #[arg(long)]
@@ -134,6 +137,7 @@ impl SimCommand {
                 lockstep,
                 repeat,
                 frames,
+                empty_frames,
                 wait_agents,
                 wait_tracker,
                 ack_timeout_ms,
@@ -149,6 +153,7 @@ impl SimCommand {
                     pacing: if lockstep { Pacing::Lockstep } else { Pacing::Realtime },
                     repeat,
                     max_frames: frames,
+                    empty_frames,
                     ack_timeout: std::time::Duration::from_millis(ack_timeout_ms),
                     progress: true,
                     wait_agents,

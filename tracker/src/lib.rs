@@ -1,1 +1,18 @@
-//! ww-tracker: the particle-filter tracker of head and hands, publishing on Zenoh. Not implemented yet: issue 6.
+//! ww-tracker: head and hands from all cameras (thesis section 4.3, DESIGN.md section 7).
+//!
+//! [`tracker::Tracker`] runs the decomposed scheme (root, then both shoulders, then both
+//! elbows, one scoring round each) or the whole-body scheme, over SISR particle
+//! [`filter::Filter`]s on the [`spaces`]; the [`likelihood`] turns the cameras' pooled counts
+//! into scores; [`lengths`] measures the user online. The network side ([`node`],
+//! [`transport`]) is separate, so the logic runs the same against in-process agents.
+
+pub mod filter;
+pub mod lengths;
+pub mod likelihood;
+pub mod node;
+pub mod output;
+pub mod particles;
+pub mod smoothing;
+pub mod spaces;
+pub mod tracker;
+pub mod transport;

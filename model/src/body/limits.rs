@@ -37,14 +37,30 @@ pub struct JointLimitsConfig {
     pub right_elbow: SwingLimitConfig,
 }
 
-impl Default for JointLimitsConfig {
-    /// Table 8 of the thesis, with the total swing capped (shoulder 170, elbow 160 degrees).
-    fn default() -> Self {
+impl JointLimitsConfig {
+    /// Table 8 of the thesis as printed, with the total swing capped (shoulder 170, elbow 160
+    /// degrees). It excludes natural poses (see `Default`), so it is kept for reference only.
+    pub fn thesis_table_8() -> Self {
         Self {
             left_shoulder: SwingLimitConfig { y_deg: [-120.0, 45.0], z_deg: [-90.0, 90.0], max_swing_deg: 170.0 },
             right_shoulder: SwingLimitConfig { y_deg: [-45.0, 120.0], z_deg: [-90.0, 90.0], max_swing_deg: 170.0 },
             left_elbow: SwingLimitConfig { y_deg: [-180.0, 0.0], z_deg: [-180.0, 0.0], max_swing_deg: 160.0 },
             right_elbow: SwingLimitConfig { y_deg: [0.0, 180.0], z_deg: [0.0, 180.0], max_swing_deg: 160.0 },
+        }
+    }
+}
+
+impl Default for JointLimitsConfig {
+    /// Table 8 widened where it excludes natural poses (docs/tracker.md): a hanging arm may
+    /// swing 20 degrees past vertical toward the body and cross 90 degrees in front of the
+    /// chest; the elbow may bend in any direction because the two-DOF shoulder has no
+    /// upper-arm twist to turn a one-axis elbow with.
+    fn default() -> Self {
+        Self {
+            left_shoulder: SwingLimitConfig { y_deg: [-120.0, 90.0], z_deg: [-90.0, 110.0], max_swing_deg: 170.0 },
+            right_shoulder: SwingLimitConfig { y_deg: [-90.0, 120.0], z_deg: [-110.0, 90.0], max_swing_deg: 170.0 },
+            left_elbow: SwingLimitConfig { y_deg: [-180.0, 180.0], z_deg: [-180.0, 180.0], max_swing_deg: 160.0 },
+            right_elbow: SwingLimitConfig { y_deg: [-180.0, 180.0], z_deg: [-180.0, 180.0], max_swing_deg: 160.0 },
         }
     }
 }

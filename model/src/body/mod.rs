@@ -64,6 +64,11 @@ mod tests {
         JointLimits::from_config(&JointLimitsConfig::default()).unwrap()
     }
 
+    /// Table 8 as printed: the tests of what the axes and the clamp mean use its ranges.
+    fn table_8() -> JointLimits {
+        JointLimits::from_config(&JointLimitsConfig::thesis_table_8()).unwrap()
+    }
+
     #[test]
     fn standing_pose_has_hands_below_the_shoulders() {
         let d = dims();
@@ -102,7 +107,7 @@ mod tests {
         let j = forward(&d, &pose).joints;
         assert!(((j.left_elbow - j.left_shoulder).normalize() - DVec3::NEG_Z).length() < 1e-9);
         assert!(((j.right_elbow - j.right_shoulder).normalize() - DVec3::Y).length() < 1e-9);
-        let l = limits();
+        let l = table_8();
         assert!(l.left_shoulder.contains(pose.left.shoulder));
         assert!(l.right_shoulder.contains(pose.right.shoulder));
         // 60 degrees backward exceeds the left shoulder's 45.
@@ -185,7 +190,7 @@ mod tests {
 
     #[test]
     fn clamp_and_allowed_fraction_stay_on_the_boundary() {
-        let l = limits();
+        let l = table_8();
         let lim = l.left_shoulder;
         let inside = swing([-0.5, 0.2]);
         let outside = swing([1.5, 0.2]);

@@ -7,7 +7,7 @@ mod tests;
 mod tracker;
 
 pub use agent::AgentConfig;
-pub use tracker::{LikelihoodConfig, ParticleCounts, Scheme, TrackerConfig};
+pub use tracker::{Interior, LikelihoodConfig, ParticleCounts, Scheme, TrackerConfig, TransitionConfig};
 
 use std::path::{Path, PathBuf};
 

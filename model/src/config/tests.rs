@@ -30,6 +30,18 @@ fn shipped_booth_holds_appendix_a_exactly() {
     let p = booth.camera("right").unwrap().project_world_to_pixel(DVec3::new(0.0, 1600.0, 1000.0));
     assert!((p.x - 289.664002).abs() < 1e-6 && (p.y - 243.433615).abs() < 1e-6);
     assert_eq!(booth.file.limits, crate::body::JointLimitsConfig::default());
+    // The shipped limits only widen table 8, never narrow it.
+    let (shipped, table) = (booth.file.limits, crate::body::JointLimitsConfig::thesis_table_8());
+    for (s, t) in [
+        (shipped.left_shoulder, table.left_shoulder),
+        (shipped.right_shoulder, table.right_shoulder),
+        (shipped.left_elbow, table.left_elbow),
+        (shipped.right_elbow, table.right_elbow),
+    ] {
+        assert!(s.y_deg[0] <= t.y_deg[0] && s.y_deg[1] >= t.y_deg[1], "{s:?} narrower than {t:?}");
+        assert!(s.z_deg[0] <= t.z_deg[0] && s.z_deg[1] >= t.z_deg[1], "{s:?} narrower than {t:?}");
+        assert!(s.max_swing_deg >= t.max_swing_deg);
+    }
     assert_eq!(booth.file.body, BodyConfig::default());
     assert_eq!(booth.file.tracker, TrackerConfig::default());
 }
@@ -75,14 +87,18 @@ fn bad_focal_length_empty_image_and_duplicates_are_named() {
 
 #[test]
 fn bad_limits_body_and_tracker_values_are_named() {
-    let err = load_with(|t| t.replace("y_deg = [-45.0, 120.0]", "y_deg = [120.0, -45.0]")).unwrap_err();
-    assert!(err.to_string().contains("limits.right_shoulder: y_deg range [120, -45]"), "{err}");
+    let err = load_with(|t| t.replace("y_deg = [-90.0, 120.0]", "y_deg = [120.0, -90.0]")).unwrap_err();
+    assert!(err.to_string().contains("limits.right_shoulder: y_deg range [120, -90]"), "{err}");
     let err = load_with(|t| t.replace("default_height_mm = 1750.0", "default_height_mm = 17.5")).unwrap_err();
     assert!(err.to_string().contains("body.default_height_mm"), "{err}");
     let err = load_with(|t| t.replace("hand = 0.10", "hand = 0.30")).unwrap_err();
     assert!(err.to_string().contains("body.proportions.hand"), "{err}");
     let err = load_with(|t| t.replace("elbow = 1000", "elbow = 0")).unwrap_err();
     assert!(err.to_string().contains("tracker.particles.elbow: 0 particles"), "{err}");
+    let err = load_with(|t| t.replace("elbow = 1000", "elbow = 999")).unwrap_err();
+    assert!(err.to_string().contains("999 elbow particles but 1000 shoulder particles"), "{err}");
+    let err = load_with(|t| t.replace("overlap_weight = 1.0", "overlap_weight = -1.0")).unwrap_err();
+    assert!(err.to_string().contains("tracker.likelihood.overlap_weight"), "{err}");
     let err = load_with(|t| t.replace("scheme = \"decomposed\"", "scheme = \"both\"")).unwrap_err();
     assert!(err.to_string().contains("unknown variant `both`"), "{err}");
 }

@@ -34,21 +34,119 @@ impl Default for ParticleCounts {
     }
 }
 
-/// How raw counts become weights.
+/// How raw counts become a score in 0..1 and weights (docs/tracker.md).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LikelihoodConfig {
     /// Sharpening: weights are `exp(beta * (score - best score))`.
     pub beta: f64,
+    /// Exponent of `L_edge`, matched boundary / boundary.
+    #[serde(default = "one")]
+    pub edge_weight: f64,
+    /// What a part's inside should hold: no feature (edge plugins, the thesis's `L_notinside`)
+    /// or feature region (region plugins such as the silhouette, `L_inside`).
+    #[serde(default)]
+    pub interior: Interior,
+    /// Exponent of the interior term.
+    #[serde(default = "half")]
+    pub interior_weight: f64,
+    /// Exponent of the whole-body term `L_body` (feature pixels the body explains).
+    #[serde(default = "half")]
+    pub body_weight: f64,
+    /// Exponent of an arm hypothesis's overlap with the feature region (intersection over
+    /// union of head, shoulders and the arm with the region) in the decomposed scheme; 0
+    /// scores the arm's outline and inside only, as the thesis did.
+    #[serde(default = "one")]
+    pub overlap_weight: f64,
     /// Best score above which the filter counts as tracking (the thesis's 1.7 on its scale).
     pub tracking_threshold: f64,
-    /// Best score below which a part counts as not moving (the thesis's 1.2).
+    /// Best score below which a part counts as not moving and holds (the thesis's 1.2).
     pub zero_movement_threshold: f64,
+}
+
+/// The interior term of a part's score.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Interior {
+    /// `L_notinside` = interior without feature / interior: a limb's inside is free of edges
+    /// (motion-edge, hough-lines; the thesis).
+    Empty,
+    /// `L_inside` = interior with feature / interior: a limb lies inside the silhouette.
+    #[default]
+    Filled,
+}
+
+impl Interior {
+    /// The natural term for a shipped plugin's features (None for an unknown plugin).
+    pub fn for_plugin(name: &str) -> Option<Self> {
+        match name {
+            "motion-edge" | "hough-lines" => Some(Self::Empty),
+            "silhouette" => Some(Self::Filled),
+            _ => None,
+        }
+    }
+}
+
+fn one() -> f64 {
+    1.0
+}
+fn half() -> f64 {
+    0.5
 }
 
 impl Default for LikelihoodConfig {
     fn default() -> Self {
-        Self { beta: 30.0, tracking_threshold: 0.45, zero_movement_threshold: 0.2 }
+        Self {
+            beta: 30.0,
+            edge_weight: 1.0,
+            interior: Interior::Filled,
+            interior_weight: 0.5,
+            body_weight: 0.5,
+            overlap_weight: 1.0,
+            tracking_threshold: 0.35,
+            zero_movement_threshold: 0.12,
+        }
+    }
+}
+
+/// The transition (section 4.3.2): velocity from the last two estimates, scaled by Gaussian
+/// noise, a share of the parent's velocity, and a small diffusion so a still filter keeps a
+/// spread.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TransitionConfig {
+    /// Standard deviation of the velocity's scale (the thesis's V, around 1).
+    pub velocity_sigma: f64,
+    /// Mean share of the parent joint's velocity (the thesis's H).
+    pub parent_share: f64,
+    /// Diffusion of joint swings per frame, degrees.
+    pub swing_diffusion_deg: f64,
+    /// Diffusion of the head position per frame, mm.
+    pub position_diffusion_mm: f64,
+    /// Diffusion of the torso yaw per frame, degrees.
+    pub yaw_diffusion_deg: f64,
+    /// Share of each arm filter's (and the whole-body filter's) particles drawn anywhere in the
+    /// allowed set every frame instead of from the transition, so a better-scoring place
+    /// elsewhere is found even while the filter tracks a wrong one (0 is the thesis's filter;
+    /// the root never explores).
+    #[serde(default = "default_explore")]
+    pub explore_share: f64,
+}
+
+fn default_explore() -> f64 {
+    0.1
+}
+
+impl Default for TransitionConfig {
+    fn default() -> Self {
+        Self {
+            velocity_sigma: 0.5,
+            parent_share: 0.3,
+            swing_diffusion_deg: 4.0,
+            position_diffusion_mm: 12.0,
+            yaw_diffusion_deg: 2.0,
+            explore_share: default_explore(),
+        }
     }
 }
 
@@ -71,6 +169,28 @@ pub struct TrackerConfig {
     /// Likelihood shaping.
     #[serde(default)]
     pub likelihood: LikelihoodConfig,
+    /// The transition function.
+    #[serde(default)]
+    pub transition: TransitionConfig,
+    /// Estimate the user's segment lengths online once tracking is stable.
+    #[serde(default = "yes")]
+    pub estimate_lengths: bool,
+    /// One Euro smoothing of the published points: minimum cutoff, Hz.
+    #[serde(default = "default_min_cutoff")]
+    pub smoothing_min_cutoff_hz: f64,
+    /// One Euro smoothing: speed coefficient.
+    #[serde(default = "default_beta")]
+    pub smoothing_beta: f64,
+}
+
+fn yes() -> bool {
+    true
+}
+fn default_min_cutoff() -> f64 {
+    1.5
+}
+fn default_beta() -> f64 {
+    0.02
 }
 
 fn default_seed() -> u64 {
@@ -89,6 +209,10 @@ impl Default for TrackerConfig {
             round_deadline_ms: default_deadline(),
             particles: ParticleCounts::default(),
             likelihood: LikelihoodConfig::default(),
+            transition: TransitionConfig::default(),
+            estimate_lengths: true,
+            smoothing_min_cutoff_hz: default_min_cutoff(),
+            smoothing_beta: default_beta(),
         }
     }
 }
@@ -107,6 +231,13 @@ impl TrackerConfig {
                 return Err((name, format!("{n} particles: use 1 to 100000")));
             }
         }
+        if p.shoulder != p.elbow {
+            // Partitioned sampling pairs shoulder particle i with elbow particle i.
+            return Err((
+                "particles.elbow",
+                format!("{} elbow particles but {} shoulder particles: the two must be equal", p.elbow, p.shoulder),
+            ));
+        }
         if self.round_deadline_ms == 0 || self.round_deadline_ms > 10_000 {
             return Err(("round_deadline_ms", format!("{} ms: use 1 to 10000", self.round_deadline_ms)));
         }
@@ -118,6 +249,16 @@ impl TrackerConfig {
             || l.zero_movement_threshold >= l.tracking_threshold
         {
             return Err(("likelihood.zero_movement_threshold", "must be below likelihood.tracking_threshold".into()));
+        }
+        for (name, w) in [
+            ("likelihood.edge_weight", l.edge_weight),
+            ("likelihood.interior_weight", l.interior_weight),
+            ("likelihood.body_weight", l.body_weight),
+            ("likelihood.overlap_weight", l.overlap_weight),
+        ] {
+            if !(w.is_finite() && w >= 0.0) {
+                return Err((name, format!("{w} must be 0 or above")));
+            }
         }
         Ok(())
     }

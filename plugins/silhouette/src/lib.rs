@@ -5,9 +5,18 @@
 //! `alpha = argmin |I - alpha E|` (in units of s) and its chromaticity distortion
 //! `CD = |I - alpha E|` (in units of s), the latter normalised by its own spread over training
 //! (`b`). Foreground: a chromaticity change (`CD / b > cd_threshold`), or a pixel darker than
-//! any shadow (`alpha < min_brightness`). Everything else, shadows (darker, same
+//! any shadow (`alpha < min_brightness`) or brighter than any highlight (`alpha >
+//! max_brightness`). Everything else, shadows (darker, same
 //! chromaticity) and highlights included, is background, and background pixels update the
 //! model's mean at `learning_rate`. Unlike the motion feature it stays on a user who holds still.
+//!
+//! The silhouette's edges are the analogue of the extended motion feature with "moved" replaced
+//! by "foreground": foreground pixels with a background 4-neighbour (the outline) or a
+//! foreground 4-neighbour differing by more than `edge_threshold` grey levels (a limb in front
+//! of the body). `output=2` (the default) gives both levels of the feature image
+//! (plugins/README.md): 255 on those edges, 128 on the rest of the silhouette, so the scorer
+//! matches outlines against edges and counts the silhouette inside a part. `output=1` gives
+//! the edges alone, `output=0` the mask alone (255).
 //!
 //! Arithmetic is f32 in a fixed order without square roots (the chromaticity distortion is
 //! compared squared), so the wasm build gives the same bits as the native one.
@@ -19,7 +28,21 @@ extern crate alloc;
 use alloc::vec;
 use alloc::vec::Vec;
 
-use ww_plugin_guest::{InitError, Params, Plugin};
+use ww_plugin_guest::{InitError, Params, Plugin, to_grey};
+
+/// The feature value of silhouette pixels that are not edges (`output=2`).
+const REGION: u8 = 128;
+
+/// What the plugin writes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Output {
+    /// 255 on the silhouette.
+    Mask,
+    /// 255 on its outline and inner edges.
+    Edges,
+    /// Edges 255, the rest of the silhouette 128.
+    Regions,
+}
 
 /// Smallest spread per channel, grey levels (a saturated or noise-free pixel still has some).
 const MIN_SIGMA: f32 = 1.5;
@@ -33,6 +56,12 @@ pub struct Silhouette {
     train_frames: u32,
     cd_threshold_sq: f32,
     min_brightness: f32,
+    max_brightness: f32,
+    output: Output,
+    edge_threshold: u8,
+    width: usize,
+    mask: Vec<u8>,
+    grey: Vec<u8>,
     learning_rate: f32,
     frames_seen: u32,
     /// Mean colour per pixel and channel.
@@ -52,10 +81,21 @@ impl Plugin for Silhouette {
     const PARAMS: &'static str = "train_frames=30: frames of the empty booth the model learns from first\n\
 cd_threshold=6: chromaticity distortion (in its own spreads) above which a pixel is foreground\n\
 min_brightness=0.4: brightness (1 = the background's) below which a pixel is too dark to be a shadow\n\
-learning_rate=0.02: how fast background pixels update the model's mean\n";
+max_brightness=1.6: brightness above which a pixel is too bright to be a highlight\n\
+learning_rate=0.02: how fast background pixels update the model's mean\n\
+output=2: 2 edges 255 and the rest of the silhouette 128, 1 the edges alone, 0 the mask alone\n\
+edge_threshold=12: grey-level step between foreground neighbours that makes an inner edge\n";
 
     fn new(width: u32, height: u32, channels: u32, params: &Params<'_>) -> Result<Self, InitError> {
-        params.only(&["train_frames", "cd_threshold", "min_brightness", "learning_rate"])?;
+        params.only(&[
+            "train_frames",
+            "cd_threshold",
+            "min_brightness",
+            "max_brightness",
+            "learning_rate",
+            "output",
+            "edge_threshold",
+        ])?;
         if channels != 3 {
             return Err(InitError::new("the silhouette model needs colour (3 channels)"));
         }
@@ -66,6 +106,16 @@ learning_rate=0.02: how fast background pixels update the model's mean\n";
             train_frames: params.u32("train_frames", 30, 4, 10_000)?,
             cd_threshold_sq: cd * cd,
             min_brightness: params.f32("min_brightness", 0.4, 0.0, 1.0)?,
+            max_brightness: params.f32("max_brightness", 1.6, 1.0, 100.0)?,
+            output: match params.u32("output", 2, 0, 2)? {
+                0 => Output::Mask,
+                1 => Output::Edges,
+                _ => Output::Regions,
+            },
+            edge_threshold: params.u32("edge_threshold", 12, 0, 255)? as u8,
+            width: width as usize,
+            mask: vec![0; n],
+            grey: vec![0; n],
             learning_rate: params.f32("learning_rate", 0.02, 0.0, 1.0)?,
             frames_seen: 0,
             mean: vec![0.0; n * 3],
@@ -100,8 +150,15 @@ learning_rate=0.02: how fast background pixels update the model's mean\n";
                 }
             }
             output.fill(0);
-        } else {
+        } else if self.output == Output::Mask {
             self.classify(input, output);
+        } else {
+            let mut mask = core::mem::take(&mut self.mask);
+            self.classify(input, &mut mask);
+            to_grey(input, self.channels, &mut self.grey);
+            let region = if self.output == Output::Regions { REGION } else { 0 };
+            silhouette_edges(&mask, &self.grey, self.width, self.edge_threshold, region, output);
+            self.mask = mask;
         }
         self.frames_seen = self.frames_seen.saturating_add(1);
     }
@@ -113,7 +170,8 @@ impl Silhouette {
         for (i, (px, out)) in input.chunks_exact(self.channels).zip(output.iter_mut()).enumerate() {
             let e = &mut self.mean[i * 3..i * 3 + 3];
             let (alpha, cd2) = distortions(px, e, &self.inv_var[i * 3..i * 3 + 3]);
-            let foreground = cd2 > self.cd_threshold_sq * self.b2[i] || alpha < self.min_brightness;
+            let foreground =
+                cd2 > self.cd_threshold_sq * self.b2[i] || alpha < self.min_brightness || alpha > self.max_brightness;
             if foreground {
                 *out = 255;
             } else {
@@ -121,6 +179,38 @@ impl Silhouette {
                 for c in 0..3 {
                     e[c] += lr * (f32::from(px[c]) - e[c]);
                 }
+            }
+        }
+    }
+}
+
+/// Foreground pixels with a background 4-neighbour, or a foreground 4-neighbour whose grey level
+/// differs by more than `edge`; the border rows and columns are 0.
+pub fn silhouette_edges(mask: &[u8], grey: &[u8], width: usize, edge: u8, region: u8, out: &mut [u8]) {
+    // The image border has no neighbours to compare: foreground there is region.
+    for (o, &m) in out.iter_mut().zip(mask) {
+        *o = if m == 0 { 0 } else { region };
+    }
+    let height = mask.len() / width;
+    if width < 3 || height < 3 {
+        return;
+    }
+    for y in 1..height - 1 {
+        let row = y * width;
+        for x in 1..width - 1 {
+            let i = row + x;
+            if mask[i] == 0 {
+                continue;
+            }
+            let g = grey[i];
+            let mut on = false;
+            for j in [i - 1, i + 1, i - width, i + width] {
+                if mask[j] == 0 || g.abs_diff(grey[j]) > edge {
+                    on = true;
+                }
+            }
+            if on {
+                out[i] = 255;
             }
         }
     }
@@ -175,7 +265,7 @@ mod tests {
         let (w, h) = (8usize, 4usize);
         let n = w * h;
         let wall = [180u8, 170, 150];
-        let mut p = Native::<Silhouette>::new(w as u32, h as u32, 3, b"train_frames=10").unwrap();
+        let mut p = Native::<Silhouette>::new(w as u32, h as u32, 3, b"train_frames=10\noutput=0").unwrap();
         for k in 0..10 {
             assert!(p.process(&noisy(wall, n, k)).unwrap().iter().all(|&v| v == 0));
         }
@@ -190,6 +280,36 @@ mod tests {
             assert_eq!(out[1], 0, "frame {k}: the shadow is background");
             assert!(out[2..].iter().all(|&v| v == 0), "frame {k}: the wall is background");
         }
+    }
+
+    #[test]
+    fn edges_mode_outlines_the_foreground() {
+        let (w, h) = (10usize, 10usize);
+        let wall = [180u8, 170, 150];
+        let mut p = Native::<Silhouette>::new(w as u32, h as u32, 3, b"train_frames=4\noutput=1").unwrap();
+        let mut regions = Native::<Silhouette>::new(w as u32, h as u32, 3, b"train_frames=4").unwrap();
+        for k in 0..4 {
+            p.process(&noisy(wall, w * h, k)).unwrap();
+            regions.process(&noisy(wall, w * h, k)).unwrap();
+        }
+        // A 4x4 blue block: its 12 outline pixels are on, its 4 inner ones off.
+        let mut frame = noisy(wall, w * h, 5);
+        for y in 3..7 {
+            for x in 3..7 {
+                frame[(y * w + x) * 3..(y * w + x) * 3 + 3].copy_from_slice(&[40, 70, 150]);
+            }
+        }
+        let out = p.process(&frame).unwrap();
+        let on: Vec<usize> = (0..w * h).filter(|&i| out[i] == 255).collect();
+        assert_eq!(on.len(), 12, "{on:?}");
+        assert_eq!(out[4 * w + 4], 0, "inside the block");
+        assert_eq!(out[3 * w + 3], 255, "its corner");
+        // The default output adds the silhouette's inside as region (128).
+        let both = regions.process(&frame).unwrap();
+        assert_eq!(both[4 * w + 4], 128, "inside the block");
+        assert_eq!(both[3 * w + 3], 255, "its corner");
+        assert_eq!(both.iter().filter(|&&v| v == 128).count(), 4);
+        assert_eq!(both.iter().filter(|&&v| v == 255).count(), 12);
     }
 
     #[test]

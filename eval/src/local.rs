@@ -1,0 +1,122 @@
+//! In-process camera agents: the same pipeline and scoring service as `ww agent`, called
+//! directly instead of over Zenoh, so an evaluation is deterministic and every frame is
+//! processed (lockstep).
+
+use std::sync::{Arc, RwLock};
+
+use ww_camera_agent::pipeline::{Pipeline, Ring};
+use ww_camera_agent::plugin::{Limits, PluginEngine, PluginError, shipped};
+use ww_camera_agent::service::ScoringService;
+use ww_model::config::Booth;
+use ww_model::wire::{FrameSelector, RawFrame, ScoreMode, ScoreReply, ScoreRequest, WireEllipsoid};
+use ww_scoring::Scorer;
+use ww_tracker::tracker::{CameraReply, Round, Transport};
+
+/// One camera's agent, in process.
+#[derive(Debug)]
+pub struct LocalCamera {
+    /// The camera's name.
+    pub name: String,
+    pipeline: Pipeline,
+    ring: RwLock<Ring>,
+    service: ScoringService,
+}
+
+impl LocalCamera {
+    /// Runs one raw frame through the pipeline into the ring.
+    pub fn process(&mut self, raw: &RawFrame) {
+        if let Ok((frame, _)) = self.pipeline.process(raw) {
+            let evicted = self.ring.write().unwrap_or_else(|e| e.into_inner()).push(Arc::new(frame));
+            if let Some(old) = evicted {
+                self.pipeline.recycle(old);
+            }
+        }
+    }
+
+    /// The plugin's name.
+    pub fn plugin(&self) -> String {
+        self.pipeline.stage_ref().info().name.clone()
+    }
+
+    fn score(&mut self, request: &[u8]) -> ScoreReply {
+        self.service.handle(request, &self.ring)
+    }
+}
+
+/// Every camera's agent, and the tracker's transport to them.
+#[derive(Debug)]
+pub struct LocalAgents {
+    /// The cameras, in booth order.
+    pub cameras: Vec<LocalCamera>,
+    next_id: u64,
+    /// Cameras to leave out of the rounds (degraded-mode experiments).
+    pub muted: Vec<String>,
+}
+
+impl LocalAgents {
+    /// One agent per booth camera with the named shipped plugin (or the booth's).
+    pub fn new(booth: &Booth, plugin: Option<&str>) -> Result<Self, PluginError> {
+        let cfg = &booth.file.agent;
+        let name = plugin.unwrap_or(&cfg.plugin);
+        let bytes = shipped::by_name(name)
+            .ok_or_else(|| PluginError::NotWasm { message: format!("no shipped plugin named {name}") })?;
+        let engine = PluginEngine::new(Limits {
+            frame_deadline_ms: cfg.frame_deadline_ms.max(1000),
+            memory_mib: cfg.memory_mib,
+        })?;
+        let code = engine.load(bytes)?;
+        let mut cameras = Vec::new();
+        for cam in booth.cameras() {
+            let view = booth.pinhole(cam);
+            let params = cfg.params_blob(&code.info.name);
+            let pipeline = Pipeline::new(
+                cam,
+                view.clone(),
+                engine.clone(),
+                code.clone(),
+                params,
+                (cfg.distance_cap_px, cfg.edge_tolerance_px),
+            )?;
+            cameras.push(LocalCamera {
+                name: cam.name.clone(),
+                pipeline,
+                ring: RwLock::new(Ring::new(cfg.ring_frames)),
+                service: ScoringService::new(&cam.name, Scorer::new(&view), cfg.max_particles),
+            });
+        }
+        Ok(Self { cameras, next_id: 1, muted: Vec::new() })
+    }
+}
+
+impl Transport for LocalAgents {
+    fn round(&mut self, frame: u64, mode: ScoreMode, parts_per_particle: u16, ellipsoids: &[WireEllipsoid]) -> Round {
+        let id = self.next_id;
+        self.next_id += 1;
+        let bytes =
+            ScoreRequest::new(id, FrameSelector::Index(frame), mode, parts_per_particle, ellipsoids.to_vec()).encode();
+        let muted = self.muted.clone();
+        let replies: Vec<(String, ScoreReply)> = std::thread::scope(|s| {
+            let handles: Vec<_> = self
+                .cameras
+                .iter_mut()
+                .filter(|c| !muted.contains(&c.name))
+                .map(|c| {
+                    let bytes = &bytes;
+                    s.spawn(move || (c.name.clone(), c.score(bytes)))
+                })
+                .collect();
+            handles.into_iter().filter_map(|h| h.join().ok()).collect()
+        });
+        let mut round = Round::default();
+        for (camera, reply) in replies {
+            match reply.result {
+                Ok(scores) => round.replies.push(CameraReply { camera, scores }),
+                Err(e) => round.missing.push((camera, e.to_string())),
+            }
+        }
+        for m in &muted {
+            round.missing.push((m.clone(), "muted".into()));
+        }
+        round
+    }
+}

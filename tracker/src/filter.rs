@@ -1,0 +1,456 @@
+//! One SISR particle filter over a state space (section 4.3): propagate with the transition,
+//! weigh by the scores, then one of three things:
+//!
+//! - tracking (best score above the tracking threshold): estimate by the heaviest cluster (or
+//!   the weighted mean), systematic resampling;
+//! - searching (below it: not yet found, or lost): the adapted resampling of 4.3.1 keeps the
+//!   particles near the best and respreads the rest (half around the best, half anywhere in
+//!   the limits), which is both the automatic initialisation and the recovery;
+//! - holding (after tracking, the best score below the zero-movement threshold, 4.3.5.1): the
+//!   part is not moving, so the estimate stays, nothing is resampled and the particles go back
+//!   to where they were before the transition.
+
+use ww_model::config::{LikelihoodConfig, TransitionConfig};
+use ww_model::rng::Rng;
+
+use crate::likelihood::weights;
+use crate::particles::{adapted_keep, heaviest_cluster, systematic};
+
+/// A state space: sampling, the transition, distances and averages.
+pub trait Space {
+    /// A state.
+    type State: Copy + std::fmt::Debug;
+    /// The motion between two estimates (the transition's velocity).
+    type Motion: Copy + std::fmt::Debug;
+
+    /// The motion of a state that does not move.
+    fn still(&self) -> Self::Motion;
+    /// A state anywhere in the allowed set (initialisation).
+    fn random(&self, rng: &mut Rng) -> Self::State;
+    /// A state near `around` (respreading while searching).
+    fn near(&self, around: &Self::State, rng: &mut Rng) -> Self::State;
+    /// The transition: the own motion scaled by noise, a share of the parent's motion, diffusion,
+    /// and the limits (eq. 31 to 34).
+    fn propagate(
+        &self,
+        s: &Self::State,
+        own: &Self::Motion,
+        parent: &Self::Motion,
+        t: &TransitionConfig,
+        rng: &mut Rng,
+    ) -> Self::State;
+    /// The motion from `from` to `to`.
+    fn motion(&self, from: &Self::State, to: &Self::State) -> Self::Motion;
+    /// A distance for clustering.
+    fn distance(&self, a: &Self::State, b: &Self::State) -> f64;
+    /// The cluster radius.
+    fn cluster_radius(&self) -> f64;
+    /// The weighted mean of some states (weights need not sum to one).
+    fn mean(&self, states: &[Self::State], weights: &[f64], members: &[usize]) -> Self::State;
+}
+
+/// What the last update did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Regime {
+    /// Estimating and resampling.
+    Tracking,
+    /// Respreading until the best score passes the tracking threshold.
+    Searching,
+    /// Not moving: the estimate holds.
+    Holding,
+}
+
+/// How the estimate is taken while tracking.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Estimate {
+    /// Weighted mean of the heaviest cluster (4.3.4.2).
+    Cluster,
+    /// Weighted mean of all particles (4.3.3.2, whole-body scheme option).
+    Mean,
+}
+
+/// A particle filter.
+#[derive(Debug, Clone)]
+pub struct Filter<S: Space> {
+    /// The state space.
+    pub space: S,
+    particles: Vec<S::State>,
+    before: Vec<S::State>,
+    weights: Vec<f64>,
+    /// The current estimate.
+    pub estimate: S::State,
+    last_estimate: S::State,
+    /// The estimate's motion over the last frame.
+    pub velocity: S::Motion,
+    /// What the last update did.
+    pub regime: Regime,
+    /// Whether it has ever tracked (holding needs something to hold).
+    pub ever_tracked: bool,
+    /// Best score of the last update.
+    pub best_score: f64,
+    /// Times it went from tracking to searching.
+    pub losses: u32,
+    estimate_mode: Estimate,
+    rng: Rng,
+    /// The estimate when the frame began (for a velocity after [`Self::adopt_estimate`]).
+    frame_start: S::State,
+    indices: Vec<usize>,
+    /// Where the last update's particles came from (identity when it did not resample).
+    origin: Vec<usize>,
+    keep: Vec<bool>,
+    order: Vec<usize>,
+    members: Vec<usize>,
+}
+
+impl<S: Space> Filter<S> {
+    /// `n` particles spread over the whole space.
+    pub fn new(space: S, n: usize, seed: u64, estimate_mode: Estimate) -> Self {
+        let mut rng = Rng::new(seed);
+        let particles: Vec<S::State> = (0..n.max(1)).map(|_| space.random(&mut rng)).collect();
+        let estimate = particles[0];
+        let velocity = space.still();
+        Self {
+            space,
+            before: particles.clone(),
+            weights: vec![1.0 / n.max(1) as f64; n.max(1)],
+            particles,
+            estimate,
+            last_estimate: estimate,
+            velocity,
+            regime: Regime::Searching,
+            ever_tracked: false,
+            best_score: 0.0,
+            losses: 0,
+            estimate_mode,
+            rng,
+            frame_start: estimate,
+            indices: Vec::new(),
+            origin: Vec::new(),
+            keep: Vec::new(),
+            order: Vec::new(),
+            members: Vec::new(),
+        }
+    }
+
+    /// The particles (after [`Self::propagate`]: the ones to score).
+    pub fn particles(&self) -> &[S::State] {
+        &self.particles
+    }
+
+    /// Whether the last update was tracking.
+    pub fn tracking(&self) -> bool {
+        self.regime == Regime::Tracking
+    }
+
+    /// The transition for every particle, with the parent's motion over the last frame; every
+    /// `1 / explore_share`-th particle is drawn anywhere instead.
+    pub fn propagate(&mut self, parent: &S::Motion, t: &TransitionConfig) {
+        self.before.clone_from(&self.particles);
+        self.frame_start = self.last_estimate;
+        let own = if self.regime == Regime::Tracking { self.velocity } else { self.space.still() };
+        for (i, p) in self.particles.iter_mut().enumerate() {
+            *p = if Self::is_explorer(i, t) {
+                self.space.random(&mut self.rng)
+            } else {
+                self.space.propagate(p, &own, parent, t, &mut self.rng)
+            };
+        }
+    }
+
+    /// Positions the transition draws anywhere (see [`Self::propagate`]).
+    pub fn is_explorer(i: usize, t: &TransitionConfig) -> bool {
+        t.explore_share > 0.0 && {
+            let stride = (1.0 / t.explore_share).round().max(1.0) as usize;
+            i % stride == stride - 1
+        }
+    }
+
+    /// Draws the particles at the explorer positions anywhere (the partner filter of a
+    /// partitioned pair explores together with this one).
+    pub fn explore_with(&mut self, t: &TransitionConfig) {
+        for i in 0..self.particles.len() {
+            if Self::is_explorer(i, t) {
+                self.particles[i] = self.space.random(&mut self.rng);
+            }
+        }
+    }
+
+    /// Reorders the particles as a partner filter's resampling did (partitioned sampling: a
+    /// pair's halves travel together). `origin` holds, per new position, the old one.
+    pub fn follow(&mut self, origin: &[usize]) {
+        if origin.len() != self.particles.len() {
+            return;
+        }
+        self.before.clear();
+        self.before.extend(origin.iter().map(|&i| self.particles[i]));
+        std::mem::swap(&mut self.particles, &mut self.before);
+    }
+
+    /// Per position after the last update, the position it was resampled from.
+    pub fn origin(&self) -> &[usize] {
+        &self.origin
+    }
+
+    /// The last update's normalised weights and its estimate's members (before resampling).
+    pub fn last_weights(&self) -> (&[f64], &[usize]) {
+        (&self.weights, &self.members)
+    }
+
+    /// Replaces the estimate by the weighted mean of `members` of the current particles, with
+    /// a partner filter's last weights (which say more, having seen the whole limb). Call
+    /// before [`Self::follow`], while the particles are still in the partner's order.
+    pub fn adopt_estimate(&mut self, weights: &[f64], members: &[usize]) {
+        if members.is_empty() || weights.len() != self.particles.len() {
+            return;
+        }
+        self.estimate = self.space.mean(&self.particles, weights, members);
+        if self.regime == Regime::Tracking {
+            self.velocity = self.space.motion(&self.frame_start, &self.estimate);
+        }
+        self.last_estimate = self.estimate;
+    }
+
+    /// Weighs the particles by their scores and updates the estimate (see the module doc).
+    pub fn update(&mut self, scores: &[f64], cfg: &LikelihoodConfig) -> Regime {
+        let best = weights(scores, cfg.beta, &mut self.weights);
+        self.best_score = best;
+        self.origin.clear();
+        self.origin.extend(0..self.particles.len());
+        let was_tracking = self.regime == Regime::Tracking;
+        if self.ever_tracked && best < cfg.zero_movement_threshold && self.regime != Regime::Searching {
+            self.members.clear();
+            self.particles.clone_from(&self.before);
+            self.velocity = self.space.still();
+            self.regime = Regime::Holding;
+            return self.regime;
+        }
+        if best < cfg.tracking_threshold {
+            if self.regime != Regime::Searching {
+                // Tracking or holding, now searching: a lost track.
+                self.losses += 1;
+            }
+            self.regime = Regime::Searching;
+            let best_i = self.best_index();
+            self.members.clear();
+            self.members.push(best_i);
+            self.estimate = self.particles[best_i];
+            self.velocity = self.space.still();
+            self.last_estimate = self.estimate;
+            adapted_keep(&self.weights, &mut self.keep);
+            let anchor = self.particles[best_i];
+            for (i, p) in self.particles.iter_mut().enumerate() {
+                if !self.keep[i] {
+                    *p = if i % 2 == 0 {
+                        self.space.near(&anchor, &mut self.rng)
+                    } else {
+                        self.space.random(&mut self.rng)
+                    };
+                }
+            }
+            return self.regime;
+        }
+        self.regime = Regime::Tracking;
+        self.ever_tracked = true;
+        self.estimate = match self.estimate_mode {
+            Estimate::Cluster => {
+                let (space, particles) = (&self.space, &self.particles);
+                heaviest_cluster(
+                    &self.weights,
+                    |a, b| space.distance(&particles[a], &particles[b]),
+                    space.cluster_radius(),
+                    &mut self.order,
+                    &mut self.members,
+                );
+                self.space.mean(&self.particles, &self.weights, &self.members)
+            }
+            Estimate::Mean => {
+                self.members.clear();
+                self.members.extend(0..self.particles.len());
+                self.space.mean(&self.particles, &self.weights, &self.members)
+            }
+        };
+        self.velocity =
+            if was_tracking { self.space.motion(&self.last_estimate, &self.estimate) } else { self.space.still() };
+        self.last_estimate = self.estimate;
+        systematic(&self.weights, &mut self.rng, &mut self.indices);
+        self.origin.clone_from(&self.indices);
+        self.before.clear();
+        self.before.extend(self.indices.iter().map(|&i| self.particles[i]));
+        std::mem::swap(&mut self.particles, &mut self.before);
+        self.regime
+    }
+
+    fn best_index(&self) -> usize {
+        self.weights.iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1)).map_or(0, |(i, _)| i)
+    }
+
+    /// Changes the number of particles (resampled from the current set).
+    pub fn resize(&mut self, n: usize) {
+        let n = n.max(1);
+        let current = self.particles.clone();
+        self.particles = (0..n).map(|i| current[i % current.len()]).collect();
+        self.weights = vec![1.0 / n as f64; n];
+    }
+
+    /// Puts a state in as the estimate (the evaluation's oracle start, tests).
+    pub fn seed_estimate(&mut self, s: S::State) {
+        self.estimate = s;
+        self.last_estimate = s;
+        for p in &mut self.particles {
+            *p = self.space.near(&s, &mut self.rng);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A line from 0 to 100: the smallest space the filter mechanics can be seen on.
+    #[derive(Debug, Clone, Copy)]
+    struct Line;
+
+    impl Space for Line {
+        type State = f64;
+        type Motion = f64;
+        fn still(&self) -> f64 {
+            0.0
+        }
+        fn random(&self, rng: &mut Rng) -> f64 {
+            100.0 * rng.uniform()
+        }
+        fn near(&self, around: &f64, rng: &mut Rng) -> f64 {
+            (around + 2.0 * rng.normal()).clamp(0.0, 100.0)
+        }
+        fn propagate(&self, s: &f64, own: &f64, parent: &f64, t: &TransitionConfig, rng: &mut Rng) -> f64 {
+            let v = own * (1.0 + t.velocity_sigma * rng.normal()) + t.parent_share * parent;
+            (s + v + t.swing_diffusion_deg * rng.normal()).clamp(0.0, 100.0)
+        }
+        fn motion(&self, from: &f64, to: &f64) -> f64 {
+            to - from
+        }
+        fn distance(&self, a: &f64, b: &f64) -> f64 {
+            (a - b).abs()
+        }
+        fn cluster_radius(&self) -> f64 {
+            3.0
+        }
+        fn mean(&self, states: &[f64], weights: &[f64], members: &[usize]) -> f64 {
+            let w: f64 = members.iter().map(|&i| weights[i]).sum();
+            members.iter().map(|&i| states[i] * weights[i]).sum::<f64>() / w
+        }
+    }
+
+    fn transition() -> TransitionConfig {
+        TransitionConfig {
+            velocity_sigma: 0.2,
+            parent_share: 0.0,
+            swing_diffusion_deg: 0.5,
+            explore_share: 0.0,
+            ..TransitionConfig::default()
+        }
+    }
+
+    fn likelihood() -> LikelihoodConfig {
+        LikelihoodConfig { tracking_threshold: 0.8, zero_movement_threshold: 0.3, ..LikelihoodConfig::default() }
+    }
+
+    /// A score peaked at `at`: 1 there, falling off over some 5 units.
+    fn scores(f: &Filter<Line>, at: f64, height: f64) -> Vec<f64> {
+        f.particles().iter().map(|p| height * (-((p - at) / 5.0).powi(2)).exp()).collect()
+    }
+
+    #[test]
+    fn finds_the_target_by_itself_then_follows_its_motion() {
+        let (t, lik) = (transition(), likelihood());
+        let mut f = Filter::new(Line, 200, 7, Estimate::Cluster);
+        // Initialisation: no prior, the adapted resampling spreads until it finds 70.
+        let mut frames = 0;
+        while f.regime != Regime::Tracking {
+            f.propagate(&0.0, &t);
+            let s = scores(&f, 70.0, 1.0);
+            f.update(&s, &lik);
+            frames += 1;
+            assert!(frames < 30, "found within 30 frames");
+        }
+        assert!((f.estimate - 70.0).abs() < 3.0, "{}", f.estimate);
+        // A target moving 1 unit a frame: the velocity term keeps up.
+        for k in 1..=20 {
+            f.propagate(&0.0, &t);
+            let s = scores(&f, 70.0 + f64::from(k), 1.0);
+            f.update(&s, &lik);
+        }
+        assert_eq!(f.regime, Regime::Tracking);
+        assert!((f.estimate - 90.0).abs() < 2.0, "{}", f.estimate);
+        assert!((f.velocity - 1.0).abs() < 0.6, "velocity {}", f.velocity);
+    }
+
+    #[test]
+    fn zero_movement_holds_and_a_lost_track_searches_again() {
+        let (t, lik) = (transition(), likelihood());
+        let mut f = Filter::new(Line, 200, 3, Estimate::Cluster);
+        f.seed_estimate(40.0);
+        for _ in 0..5 {
+            f.propagate(&0.0, &t);
+            let s = scores(&f, 40.0, 1.0);
+            f.update(&s, &lik);
+        }
+        assert!(f.tracking());
+        // The feature vanishes (a still user under a motion feature): the estimate holds and
+        // the particles go back to where they were.
+        let held = f.estimate;
+        let before: Vec<f64> = f.particles().to_vec();
+        f.propagate(&0.0, &t);
+        let s = scores(&f, 40.0, 0.1);
+        assert_eq!(f.update(&s, &lik), Regime::Holding);
+        assert_eq!((f.estimate, f.velocity), (held, 0.0));
+        assert_eq!(f.particles(), &before[..]);
+        // Between the thresholds: the track is lost, and the particles far below the best
+        // (the adapted resampling's 1/N) are respread, half near the best, half anywhere.
+        f.propagate(&0.0, &t);
+        let s: Vec<f64> = f.particles().iter().map(|p| 0.5 * (-((p - 40.0) / 0.3).powi(2)).exp()).collect();
+        assert_eq!(f.update(&s, &lik), Regime::Searching);
+        assert_eq!(f.losses, 1);
+        let far = f.particles().iter().filter(|p| (*p - 40.0).abs() > 10.0).count();
+        assert!(far > 50, "half the respread particles go anywhere: {far} of 200 far");
+    }
+
+    #[test]
+    fn the_heaviest_cluster_wins_over_the_best_particle_and_runs_repeat() {
+        let lik = likelihood();
+        let run = || {
+            let mut f = Filter::new(Line, 300, 11, Estimate::Cluster);
+            f.propagate(&0.0, &transition());
+            // A broad mode at 30 and a narrow, slightly higher one at 80.
+            let s: Vec<f64> = f
+                .particles()
+                .iter()
+                .map(|p| (0.95 * (-((p - 30.0) / 8.0).powi(2)).exp()).max((-((p - 80.0) / 0.3).powi(2)).exp()))
+                .collect();
+            f.update(&s, &LikelihoodConfig { beta: 5.0, ..lik });
+            f.estimate
+        };
+        let e = run();
+        assert!((e - 30.0).abs() < 3.0, "the broad mode carries more weight: {e}");
+        assert_eq!(e, run(), "same seed, same result");
+    }
+
+    #[test]
+    fn a_partner_follows_the_resampling_and_explorers_are_spread() {
+        let (t, lik) = (transition(), likelihood());
+        let mut a = Filter::new(Line, 100, 1, Estimate::Cluster);
+        let mut b = Filter::new(Line, 100, 2, Estimate::Cluster);
+        // Pair i of a and b is one hypothesis; b's halves are tagged by their index.
+        let tags: Vec<f64> = b.particles().to_vec();
+        a.propagate(&0.0, &t);
+        let s = scores(&a, 50.0, 1.0);
+        a.update(&s, &lik);
+        b.follow(a.origin());
+        for (k, &o) in a.origin().iter().enumerate() {
+            assert_eq!(b.particles()[k], tags[o]);
+        }
+        let t = TransitionConfig { explore_share: 0.1, ..t };
+        let explorers = (0..100).filter(|&i| Filter::<Line>::is_explorer(i, &t)).count();
+        assert_eq!(explorers, 10);
+    }
+}

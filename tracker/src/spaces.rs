@@ -1,0 +1,322 @@
+//! The filters' state spaces: the root (head centre and torso yaw), one joint's swing (a
+//! shoulder or an elbow, within its table 8 limits), and the whole upper-body pose.
+
+use glam::{DQuat, DVec3};
+use ww_model::body::{ArmPose, JointLimits, Side, SwingLimit, UpperBodyPose, swing, swing_angles};
+use ww_model::config::TransitionConfig;
+use ww_model::quat;
+use ww_model::rng::Rng;
+
+use crate::filter::Space;
+
+/// Where a head can be: above the floor inside the booth, mm.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RootBounds {
+    /// Lower corner.
+    pub min: DVec3,
+    /// Upper corner.
+    pub max: DVec3,
+    /// Yaw range, radians.
+    pub yaw: (f64, f64),
+}
+
+impl Default for RootBounds {
+    fn default() -> Self {
+        Self { min: DVec3::new(-1000.0, 1250.0, 400.0), max: DVec3::new(1000.0, 2050.0, 2200.0), yaw: (-1.2, 1.2) }
+    }
+}
+
+/// The root state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Root {
+    /// Head centre, mm.
+    pub head_mm: DVec3,
+    /// Torso yaw, radians.
+    pub yaw_rad: f64,
+}
+
+/// The root's space.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RootSpace {
+    /// The search volume.
+    pub bounds: RootBounds,
+}
+
+fn gaussian3(rng: &mut Rng) -> DVec3 {
+    DVec3::new(rng.normal(), rng.normal(), rng.normal())
+}
+
+impl RootSpace {
+    fn clamp(&self, r: Root) -> Root {
+        let b = &self.bounds;
+        Root { head_mm: r.head_mm.clamp(b.min, b.max), yaw_rad: r.yaw_rad.clamp(b.yaw.0, b.yaw.1) }
+    }
+}
+
+impl Space for RootSpace {
+    type State = Root;
+    type Motion = (DVec3, f64);
+
+    fn still(&self) -> Self::Motion {
+        (DVec3::ZERO, 0.0)
+    }
+
+    fn random(&self, rng: &mut Rng) -> Root {
+        let b = &self.bounds;
+        Root {
+            head_mm: DVec3::new(rng.range(b.min.x, b.max.x), rng.range(b.min.y, b.max.y), rng.range(b.min.z, b.max.z)),
+            yaw_rad: rng.range(b.yaw.0, b.yaw.1),
+        }
+    }
+
+    fn near(&self, around: &Root, rng: &mut Rng) -> Root {
+        self.clamp(Root {
+            head_mm: around.head_mm + gaussian3(rng) * 80.0,
+            yaw_rad: around.yaw_rad + rng.normal() * 0.2,
+        })
+    }
+
+    fn propagate(
+        &self,
+        s: &Root,
+        own: &Self::Motion,
+        _parent: &Self::Motion,
+        t: &TransitionConfig,
+        rng: &mut Rng,
+    ) -> Root {
+        let v = 1.0 + t.velocity_sigma * rng.normal();
+        let head = s.head_mm + own.0 * v + gaussian3(rng) * t.position_diffusion_mm;
+        let yaw = s.yaw_rad + own.1 * v + rng.normal() * t.yaw_diffusion_deg.to_radians();
+        self.clamp(Root { head_mm: head, yaw_rad: yaw })
+    }
+
+    fn motion(&self, from: &Root, to: &Root) -> Self::Motion {
+        (to.head_mm - from.head_mm, to.yaw_rad - from.yaw_rad)
+    }
+
+    fn distance(&self, a: &Root, b: &Root) -> f64 {
+        // 100 mm of head position weighs as much as 0.35 rad (20 degrees) of yaw.
+        a.head_mm.distance(b.head_mm) + (a.yaw_rad - b.yaw_rad).abs() * 285.0
+    }
+
+    fn cluster_radius(&self) -> f64 {
+        60.0
+    }
+
+    fn mean(&self, states: &[Root], weights: &[f64], members: &[usize]) -> Root {
+        let (mut head, mut yaw, mut sum) = (DVec3::ZERO, 0.0, 0.0);
+        for &i in members {
+            head += states[i].head_mm * weights[i];
+            yaw += states[i].yaw_rad * weights[i];
+            sum += weights[i];
+        }
+        if sum <= 0.0 {
+            return states[members.first().copied().unwrap_or(0)];
+        }
+        Root { head_mm: head / sum, yaw_rad: yaw / sum }
+    }
+}
+
+/// One joint's swing within its limits.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SwingSpace {
+    /// Table 8's limit for this joint.
+    pub limit: SwingLimit,
+    /// The rest direction of the bone (to measure angles between swings).
+    pub rest: DVec3,
+}
+
+impl SwingSpace {
+    /// Keeps a proposal inside the limits: the allowed fraction of the step (eq. 33) times a
+    /// uniform draw (eq. 34).
+    fn constrain(&self, from: DQuat, to: DQuat, rng: &mut Rng) -> DQuat {
+        let (to, _) = quat::swing_twist(to, DVec3::X);
+        if self.limit.contains(to) {
+            return to;
+        }
+        if !self.limit.contains(from) {
+            return self.limit.clamp(to);
+        }
+        let fraction = self.limit.allowed_fraction(from, to) * rng.uniform();
+        let [fy, fz] = swing_angles(from);
+        let [ty, tz] = swing_angles(to);
+        swing([fy + (ty - fy) * fraction, fz + (tz - fz) * fraction])
+    }
+}
+
+impl Space for SwingSpace {
+    type State = DQuat;
+    type Motion = DQuat;
+
+    fn still(&self) -> DQuat {
+        DQuat::IDENTITY
+    }
+
+    fn random(&self, rng: &mut Rng) -> DQuat {
+        self.limit.sample(rng)
+    }
+
+    fn near(&self, around: &DQuat, rng: &mut Rng) -> DQuat {
+        let [y, z] = swing_angles(*around);
+        let spread = 20f64.to_radians();
+        self.limit.clamp(swing([y + rng.normal() * spread, z + rng.normal() * spread]))
+    }
+
+    fn propagate(&self, s: &DQuat, own: &DQuat, parent: &DQuat, t: &TransitionConfig, rng: &mut Rng) -> DQuat {
+        let v = 1.0 + t.velocity_sigma * rng.normal();
+        let h = t.parent_share * (1.0 + t.velocity_sigma * rng.normal());
+        let moved = quat::predict(*s, *own, v, *parent, h);
+        let d = t.swing_diffusion_deg.to_radians();
+        let diffused = quat::from_rotation_vector(DVec3::new(0.0, rng.normal() * d, rng.normal() * d)) * moved;
+        self.constrain(*s, diffused, rng)
+    }
+
+    fn motion(&self, from: &DQuat, to: &DQuat) -> DQuat {
+        quat::difference(*to, *from)
+    }
+
+    fn distance(&self, a: &DQuat, b: &DQuat) -> f64 {
+        (*a * self.rest).angle_between(*b * self.rest)
+    }
+
+    fn cluster_radius(&self) -> f64 {
+        12f64.to_radians()
+    }
+
+    fn mean(&self, states: &[DQuat], weights: &[f64], members: &[usize]) -> DQuat {
+        mean_swing(states, weights, members)
+    }
+}
+
+/// Weighted mean of swings: sign-aligned quaternion average, normalised, twist removed.
+fn mean_swing(states: &[DQuat], weights: &[f64], members: &[usize]) -> DQuat {
+    let Some(&first) = members.first() else { return DQuat::IDENTITY };
+    let reference = states[first];
+    let mut acc = glam::DVec4::ZERO;
+    for &i in members {
+        let q = states[i];
+        let q = if q.dot(reference) < 0.0 { -q } else { q };
+        acc += glam::DVec4::new(q.x, q.y, q.z, q.w) * weights[i];
+    }
+    if acc.length_squared() < 1e-24 {
+        return reference;
+    }
+    let q = DQuat::from_vec4(acc).normalize();
+    quat::swing_twist(q, DVec3::X).0
+}
+
+/// The whole upper body (scheme A).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PoseSpace {
+    /// The root's space.
+    pub root: RootSpace,
+    /// The joints' limits.
+    pub limits: JointLimits,
+}
+
+/// The whole pose's motion.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PoseMotion {
+    root: (DVec3, f64),
+    joints: [DQuat; 4],
+}
+
+impl PoseSpace {
+    fn joint_spaces(&self) -> [SwingSpace; 4] {
+        [
+            SwingSpace { limit: self.limits.left_shoulder, rest: Side::Left.rest_direction() },
+            SwingSpace { limit: self.limits.right_shoulder, rest: Side::Right.rest_direction() },
+            SwingSpace { limit: self.limits.left_elbow, rest: Side::Left.rest_direction() },
+            SwingSpace { limit: self.limits.right_elbow, rest: Side::Right.rest_direction() },
+        ]
+    }
+}
+
+fn joints_of(p: &UpperBodyPose) -> [DQuat; 4] {
+    [p.left.shoulder, p.right.shoulder, p.left.elbow, p.right.elbow]
+}
+
+fn pose_from(root: Root, j: [DQuat; 4]) -> UpperBodyPose {
+    UpperBodyPose {
+        head_mm: root.head_mm,
+        torso_yaw_rad: root.yaw_rad,
+        left: ArmPose { shoulder: j[0], elbow: j[2] },
+        right: ArmPose { shoulder: j[1], elbow: j[3] },
+    }
+}
+
+fn root_of(p: &UpperBodyPose) -> Root {
+    Root { head_mm: p.head_mm, yaw_rad: p.torso_yaw_rad }
+}
+
+impl Space for PoseSpace {
+    type State = UpperBodyPose;
+    type Motion = PoseMotion;
+
+    fn still(&self) -> PoseMotion {
+        PoseMotion { root: (DVec3::ZERO, 0.0), joints: [DQuat::IDENTITY; 4] }
+    }
+
+    fn random(&self, rng: &mut Rng) -> UpperBodyPose {
+        let root = self.root.random(rng);
+        let s = self.joint_spaces();
+        pose_from(root, [s[0].random(rng), s[1].random(rng), s[2].random(rng), s[3].random(rng)])
+    }
+
+    fn near(&self, around: &UpperBodyPose, rng: &mut Rng) -> UpperBodyPose {
+        let root = self.root.near(&root_of(around), rng);
+        let s = self.joint_spaces();
+        let j = joints_of(around);
+        pose_from(root, [s[0].near(&j[0], rng), s[1].near(&j[1], rng), s[2].near(&j[2], rng), s[3].near(&j[3], rng)])
+    }
+
+    fn propagate(
+        &self,
+        p: &UpperBodyPose,
+        own: &PoseMotion,
+        _parent: &PoseMotion,
+        t: &TransitionConfig,
+        rng: &mut Rng,
+    ) -> UpperBodyPose {
+        let root = self.root.propagate(&root_of(p), &own.root, &(DVec3::ZERO, 0.0), t, rng);
+        let s = self.joint_spaces();
+        let j = joints_of(p);
+        let yaw = DQuat::from_rotation_y(own.root.1);
+        // Shoulders follow the torso's yaw, elbows their shoulder (eq. 32).
+        let parents = [yaw, yaw, own.joints[0], own.joints[1]];
+        let mut out = [DQuat::IDENTITY; 4];
+        for k in 0..4 {
+            out[k] = s[k].propagate(&j[k], &own.joints[k], &parents[k], t, rng);
+        }
+        pose_from(root, out)
+    }
+
+    fn motion(&self, from: &UpperBodyPose, to: &UpperBodyPose) -> PoseMotion {
+        let (a, b) = (joints_of(from), joints_of(to));
+        PoseMotion {
+            root: self.root.motion(&root_of(from), &root_of(to)),
+            joints: [0, 1, 2, 3].map(|k| quat::difference(b[k], a[k])),
+        }
+    }
+
+    fn distance(&self, a: &UpperBodyPose, b: &UpperBodyPose) -> f64 {
+        let s = self.joint_spaces();
+        let (ja, jb) = (joints_of(a), joints_of(b));
+        self.root.distance(&root_of(a), &root_of(b))
+            + (0..4).map(|k| s[k].distance(&ja[k], &jb[k]) * 300.0).sum::<f64>()
+    }
+
+    fn cluster_radius(&self) -> f64 {
+        150.0
+    }
+
+    fn mean(&self, states: &[UpperBodyPose], weights: &[f64], members: &[usize]) -> UpperBodyPose {
+        let roots: Vec<Root> = states.iter().map(root_of).collect();
+        let root = self.root.mean(&roots, weights, members);
+        let joint = |k: usize| {
+            let qs: Vec<DQuat> = states.iter().map(|p| joints_of(p)[k]).collect();
+            mean_swing(&qs, weights, members)
+        };
+        pose_from(root, [joint(0), joint(1), joint(2), joint(3)])
+    }
+}

@@ -1,0 +1,532 @@
+//! The tracker's per-frame logic, independent of the network: the decomposed scheme (root, then
+//! both shoulders, then both elbows, each one scoring round to every camera) or the whole-body
+//! scheme (one round, six parts with occlusion). Scoring goes through a [`Transport`], so the
+//! same code runs against Zenoh agents, in-process agents (`ww eval`) or a test double.
+
+use glam::DQuat;
+use ww_model::body::{
+    BodyDims, JointLimits, Joints, Proportions, Side, TorsoFrame, UpperBodyPose, forward, lower_arm, upper_arm,
+};
+use ww_model::config::{Booth, LikelihoodConfig, Scheme, TrackerConfig, TransitionConfig};
+use ww_model::quadric::Ellipsoid;
+use ww_model::wire::{ScoreMode, Scores, WireEllipsoid};
+
+use crate::filter::{Estimate, Filter, Regime};
+use crate::lengths::Lengths;
+use crate::likelihood::Pooled;
+use crate::spaces::{PoseSpace, Root, RootBounds, RootSpace, SwingSpace};
+
+/// One camera's answer to a round.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CameraReply {
+    /// The camera.
+    pub camera: String,
+    /// Its scores.
+    pub scores: Scores,
+}
+
+/// The answers of one scoring round.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Round {
+    /// Cameras that answered in time.
+    pub replies: Vec<CameraReply>,
+    /// Cameras that did not (left out of this round), with why.
+    pub missing: Vec<(String, String)>,
+}
+
+/// How the tracker reaches the cameras.
+pub trait Transport {
+    /// Scores `ellipsoids` (`parts_per_particle` per particle) against frame `frame` in every
+    /// camera that answers before the round's deadline.
+    fn round(&mut self, frame: u64, mode: ScoreMode, parts_per_particle: u16, ellipsoids: &[WireEllipsoid]) -> Round;
+}
+
+/// Which filters are tracking.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+pub struct Tracking {
+    /// Root (head and torso).
+    pub root: bool,
+    /// Shoulders, left then right.
+    pub shoulders: [bool; 2],
+    /// Elbows, left then right.
+    pub elbows: [bool; 2],
+}
+
+impl Tracking {
+    /// All of them.
+    pub fn all(&self) -> bool {
+        self.root && self.shoulders.iter().chain(&self.elbows).all(|&t| t)
+    }
+}
+
+/// The tracker's estimate for one frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FrameEstimate {
+    /// The frame.
+    pub frame: u64,
+    /// The pose.
+    pub pose: UpperBodyPose,
+    /// Its joints, mm.
+    pub joints: Joints,
+    /// The body sizes used.
+    pub dims: BodyDims,
+    /// Which filters track.
+    pub tracking: Tracking,
+    /// Best scores (0..1): root, left and right shoulder, left and right elbow (the whole-body
+    /// score everywhere in that scheme).
+    pub confidence: [f64; 5],
+    /// Cameras that answered every round.
+    pub cameras: Vec<String>,
+    /// Cameras left out of some round, with why.
+    pub missing: Vec<(String, String)>,
+}
+
+/// The tracker.
+#[derive(Debug)]
+pub struct Tracker {
+    cfg: TrackerConfig,
+    proportions: Proportions,
+    root: Filter<RootSpace>,
+    shoulders: [Filter<SwingSpace>; 2],
+    elbows: [Filter<SwingSpace>; 2],
+    whole: Option<Filter<PoseSpace>>,
+    lengths: Lengths,
+    ellipsoids: Vec<WireEllipsoid>,
+    pooled: Vec<Pooled>,
+    scores: Vec<f64>,
+    log: RoundLog,
+}
+
+fn swing_filter(limit: ww_model::body::SwingLimit, side: Side, n: usize, seed: u64) -> Filter<SwingSpace> {
+    Filter::new(SwingSpace { limit, rest: side.rest_direction() }, n, seed, Estimate::Cluster)
+}
+
+impl Tracker {
+    /// A tracker for a booth (its limits, body proportions and `[tracker]` parameters).
+    pub fn new(booth: &Booth) -> Self {
+        Self::with_config(
+            *booth.tracker(),
+            booth.limits,
+            booth.file.body.proportions,
+            booth.file.body.default_height_mm,
+        )
+    }
+
+    /// A tracker from its parts.
+    pub fn with_config(
+        cfg: TrackerConfig,
+        limits: JointLimits,
+        proportions: Proportions,
+        default_height_mm: f64,
+    ) -> Self {
+        let p = &cfg.particles;
+        let seed = cfg.seed;
+        let root_space = RootSpace { bounds: RootBounds::default() };
+        let whole = (cfg.scheme == Scheme::Whole)
+            .then(|| Filter::new(PoseSpace { root: root_space, limits }, p.whole, seed ^ 0x5a5a, Estimate::Mean));
+        Self {
+            root: Filter::new(root_space, p.root, seed, Estimate::Cluster),
+            shoulders: [
+                swing_filter(limits.left_shoulder, Side::Left, p.shoulder, seed + 1),
+                swing_filter(limits.right_shoulder, Side::Right, p.shoulder, seed + 2),
+            ],
+            elbows: [
+                swing_filter(limits.left_elbow, Side::Left, p.elbow, seed + 3),
+                swing_filter(limits.right_elbow, Side::Right, p.elbow, seed + 4),
+            ],
+            whole,
+            lengths: Lengths::new(default_height_mm, proportions, cfg.estimate_lengths),
+            proportions,
+            cfg,
+            ellipsoids: Vec::new(),
+            pooled: Vec::new(),
+            scores: Vec::new(),
+            log: RoundLog::default(),
+        }
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &TrackerConfig {
+        &self.cfg
+    }
+
+    /// Lost tracks so far (filters that went from tracking to searching).
+    pub fn losses(&self) -> u32 {
+        match &self.whole {
+            Some(w) => w.losses,
+            None => self.root.losses + self.shoulders.iter().chain(&self.elbows).map(|f| f.losses).sum::<u32>(),
+        }
+    }
+
+    /// The body sizes in use.
+    pub fn dims(&self) -> BodyDims {
+        self.lengths.dims()
+    }
+
+    /// Processes frame `frame`.
+    pub fn step(&mut self, frame: u64, transport: &mut dyn Transport) -> FrameEstimate {
+        self.log = RoundLog::default();
+        let mut e = match self.whole.take() {
+            Some(mut whole) => {
+                let e = self.step_whole(&mut whole, frame, transport);
+                self.whole = Some(whole);
+                e
+            }
+            None => self.step_decomposed(frame, transport),
+        };
+        e.cameras = self.log.cameras.clone();
+        e.cameras.sort();
+        e.missing = self.log.missing.clone();
+        e
+    }
+
+    fn step_decomposed(&mut self, frame: u64, transport: &mut dyn Transport) -> FrameEstimate {
+        let cfg = self.cfg;
+        let dims = self.lengths.dims();
+        let t = &cfg.transition;
+        let lik = &cfg.likelihood;
+
+        // Root phase: head and shoulders ellipsoids of every root particle. The root does not
+        // explore: the head is always in view, and a far-off explorer that scores well for a
+        // frame would move the whole body (it recovers by the searching regime instead).
+        self.root.propagate(&(glam::DVec3::ZERO, 0.0), &TransitionConfig { explore_share: 0.0, ..*t });
+        self.ellipsoids.clear();
+        for r in self.root.particles() {
+            let torso = TorsoFrame::new(&dims, r.head_mm, r.yaw_rad);
+            self.ellipsoids.push((&torso.head_part(&dims)).into());
+            self.ellipsoids.push((&torso.shoulders_part(&dims)).into());
+        }
+        let round = transport.round(frame, ScoreMode::Parts, 2, &self.ellipsoids);
+        self.log.note(&round);
+        pool(&round, 2, self.root.particles().len(), &mut self.pooled);
+        self.scores.clear();
+        self.scores.extend(self.pooled.iter().map(|p| p.score(lik)));
+        self.root.update(&self.scores, lik);
+        let Root { head_mm, yaw_rad } = self.root.estimate;
+        let torso = TorsoFrame::new(&dims, head_mm, yaw_rad);
+        let yaw_velocity = DQuat::from_rotation_y(self.root.velocity.1);
+
+        // The arms by partitioned sampling: shoulder particle i and elbow particle i are one
+        // arm hypothesis. Shoulder phase: the upper arms move, each arm is scored whole (its
+        // forearm at its own elbow, which is relative to the upper arm and moves along), and
+        // the elbows follow their shoulders through the resampling. Elbow phase: the forearms
+        // move and the arms are scored again. An upper arm whose own outline is ambiguous
+        // (against the torso) is placed by the whole arm, and an explorer pair can find an arm
+        // anywhere at once.
+        let t_explore = *t;
+        for side in Side::BOTH {
+            let i = index(side);
+            self.shoulders[i].propagate(&yaw_velocity, t);
+            self.elbows[i].explore_with(&t_explore);
+        }
+        push_hypotheses(&mut self.ellipsoids, &torso, &dims, &self.shoulders, &self.elbows);
+        let round = transport.round(frame, ScoreMode::WholeBody, ARM_PARTS as u16, &self.ellipsoids);
+        self.log.note(&round);
+        pool_arms(&round, self.ellipsoids.len() / ARM_PARTS, &mut self.pooled);
+        let blocks = [self.shoulders[0].particles().len(), self.shoulders[1].particles().len()];
+        arm_scores(&self.pooled, &blocks, lik, &mut self.scores);
+        let scores = &self.scores;
+        let mut from = 0;
+        for i in 0..2 {
+            let n = self.shoulders[i].particles().len();
+            self.shoulders[i].update(&scores[from..from + n], lik);
+            self.elbows[i].follow(self.shoulders[i].origin());
+            from += n;
+        }
+
+        // Elbow phase.
+        for side in Side::BOTH {
+            let parent = self.shoulders[index(side)].velocity;
+            self.elbows[index(side)].propagate(&parent, t);
+        }
+        let lower_candidates = self.lengths.lower_candidates();
+        push_hypotheses(&mut self.ellipsoids, &torso, &dims, &self.shoulders, &self.elbows);
+        let candidates_from = self.ellipsoids.len() / ARM_PARTS;
+        for side in Side::BOTH {
+            let i = index(side);
+            for &scale in lower_candidates {
+                let d = BodyDims { forearm_mm: dims.forearm_mm * scale, hand_mm: dims.hand_mm * scale, ..dims };
+                push_arm(&mut self.ellipsoids, &torso, &d, side, self.shoulders[i].estimate, self.elbows[i].estimate);
+            }
+        }
+        let round = transport.round(frame, ScoreMode::WholeBody, ARM_PARTS as u16, &self.ellipsoids);
+        self.log.note(&round);
+        pool_arms(&round, self.ellipsoids.len() / ARM_PARTS, &mut self.pooled);
+        let blocks = [
+            self.elbows[0].particles().len(),
+            self.elbows[1].particles().len(),
+            lower_candidates.len(),
+            lower_candidates.len(),
+        ];
+        arm_scores(&self.pooled, &blocks, lik, &mut self.scores);
+        let scores = &self.scores;
+        let mut from = 0;
+        for i in 0..2 {
+            let n = self.elbows[i].particles().len();
+            self.elbows[i].update(&scores[from..from + n], lik);
+            // The shoulder's estimate from the same arm hypotheses as the elbow's.
+            if self.elbows[i].tracking() {
+                let (w, members) = self.elbows[i].last_weights();
+                let (w, members) = (w.to_vec(), members.to_vec());
+                self.shoulders[i].adopt_estimate(&w, &members);
+            }
+            self.shoulders[i].follow(self.elbows[i].origin());
+            from += n;
+        }
+
+        let tracking = Tracking {
+            root: self.root.tracking(),
+            shoulders: [self.shoulders[0].tracking(), self.shoulders[1].tracking()],
+            elbows: [self.elbows[0].tracking(), self.elbows[1].tracking()],
+        };
+        let pose = UpperBodyPose {
+            head_mm,
+            torso_yaw_rad: yaw_rad,
+            left: ww_model::body::ArmPose { shoulder: self.shoulders[0].estimate, elbow: self.elbows[0].estimate },
+            right: ww_model::body::ArmPose { shoulder: self.shoulders[1].estimate, elbow: self.elbows[1].estimate },
+        };
+        let joints = forward(&dims, &pose).joints;
+        // Sizes: the height from the head; the forearm from the candidates of the arms whose
+        // forearm is clear of the torso (over the torso, a longer forearm explains torso region
+        // the model does not cover and would drift long), once every filter tracks and moves.
+        let clear = [Side::Left, Side::Right].map(|side| forearm_clear_of_torso(&joints, &torso, &dims, side));
+        let lower_scores = candidate_scores(&self.pooled[candidates_from..], lower_candidates.len(), clear);
+        let moving = self.shoulders.iter().chain(&self.elbows).all(|f| f.regime == Regime::Tracking);
+        self.lengths.observe(tracking.root.then_some(head_mm.y), tracking.all() && moving, &lower_scores);
+        FrameEstimate {
+            frame,
+            joints,
+            pose,
+            dims,
+            tracking,
+            confidence: [
+                self.root.best_score,
+                self.shoulders[0].best_score,
+                self.shoulders[1].best_score,
+                self.elbows[0].best_score,
+                self.elbows[1].best_score,
+            ],
+            cameras: Vec::new(),
+            missing: Vec::new(),
+        }
+    }
+
+    fn step_whole(
+        &mut self,
+        whole: &mut Filter<PoseSpace>,
+        frame: u64,
+        transport: &mut dyn Transport,
+    ) -> FrameEstimate {
+        let cfg = self.cfg;
+        let dims = self.lengths.dims();
+        let still = crate::filter::Space::still(&whole.space);
+        whole.propagate(&still, &cfg.transition);
+        self.ellipsoids.clear();
+        for p in whole.particles() {
+            for e in &forward(&dims, p).parts {
+                self.ellipsoids.push(WireEllipsoid::from(e as &Ellipsoid));
+            }
+        }
+        let round = transport.round(frame, ScoreMode::WholeBody, 6, &self.ellipsoids);
+        self.log.note(&round);
+        let n = whole.particles().len();
+        pool(&round, 6, n, &mut self.pooled);
+        for reply in &round.replies {
+            for (i, b) in reply.scores.bodies.iter().enumerate().take(n) {
+                self.pooled[i].add_body(b, reply.scores.feature_total);
+            }
+        }
+        self.scores.clear();
+        self.scores.extend(self.pooled.iter().map(|p| p.body_score(&cfg.likelihood)));
+        whole.update(&self.scores, &cfg.likelihood);
+        let pose = whole.estimate;
+        let t = whole.tracking();
+        let c = whole.best_score;
+        self.lengths.observe(t.then_some(pose.head_mm.y), false, &[]);
+        FrameEstimate {
+            frame,
+            joints: forward(&dims, &pose).joints,
+            pose,
+            dims,
+            tracking: Tracking { root: t, shoulders: [t; 2], elbows: [t; 2] },
+            confidence: [c; 5],
+            cameras: Vec::new(),
+            missing: Vec::new(),
+        }
+    }
+
+    /// Starts every filter around a known pose (tests, and an evaluation that skips the
+    /// automatic initialisation on purpose).
+    pub fn seed(&mut self, pose: &UpperBodyPose) {
+        self.root.seed_estimate(Root { head_mm: pose.head_mm, yaw_rad: pose.torso_yaw_rad });
+        for side in Side::BOTH {
+            self.shoulders[index(side)].seed_estimate(pose.arm(side).shoulder);
+            self.elbows[index(side)].seed_estimate(pose.arm(side).elbow);
+        }
+        if let Some(w) = &mut self.whole {
+            w.seed_estimate(*pose);
+        }
+    }
+
+    /// The proportions in use.
+    pub fn proportions(&self) -> &Proportions {
+        &self.proportions
+    }
+}
+
+fn index(side: Side) -> usize {
+    match side {
+        Side::Left => 0,
+        Side::Right => 1,
+    }
+}
+
+/// Which cameras answered every round of a frame, and which were left out of one, with why.
+#[derive(Debug, Clone, Default)]
+struct RoundLog {
+    cameras: Vec<String>,
+    missing: Vec<(String, String)>,
+    rounds: usize,
+}
+
+impl RoundLog {
+    fn note(&mut self, round: &Round) {
+        let answered = round.replies.iter().map(|r| r.camera.as_str());
+        if self.rounds == 0 {
+            self.cameras = answered.map(str::to_owned).collect();
+        } else {
+            let answered: Vec<&str> = answered.collect();
+            self.cameras.retain(|c| answered.contains(&c.as_str()));
+        }
+        self.rounds += 1;
+        for m in &round.missing {
+            if !self.missing.iter().any(|(c, _)| c == &m.0) {
+                self.missing.push(m.clone());
+            }
+        }
+    }
+}
+
+/// Ellipsoids per arm hypothesis: head and shoulders (the estimate, the same for all) for
+/// occlusion and the overlap, then the upper arm and the forearm with hand.
+const ARM_PARTS: usize = 4;
+
+/// One arm hypothesis as [`ARM_PARTS`] ellipsoids.
+fn push_arm(
+    out: &mut Vec<WireEllipsoid>,
+    torso: &TorsoFrame,
+    dims: &BodyDims,
+    side: Side,
+    shoulder: DQuat,
+    elbow: DQuat,
+) {
+    out.push((&torso.head_part(dims)).into());
+    out.push((&torso.shoulders_part(dims)).into());
+    let upper = upper_arm(torso, dims, side, shoulder);
+    out.push((&upper.part).into());
+    out.push((&lower_arm(&upper, dims, side, elbow).part).into());
+}
+
+/// Every arm hypothesis of both sides (shoulder particle i with elbow particle i), into `out`.
+fn push_hypotheses(
+    out: &mut Vec<WireEllipsoid>,
+    torso: &TorsoFrame,
+    dims: &BodyDims,
+    shoulders: &[Filter<SwingSpace>; 2],
+    elbows: &[Filter<SwingSpace>; 2],
+) {
+    out.clear();
+    for side in Side::BOTH {
+        let i = index(side);
+        for (q, e) in shoulders[i].particles().iter().zip(elbows[i].particles()) {
+            push_arm(out, torso, dims, side, *q, *e);
+        }
+    }
+}
+
+/// Per arm hypothesis, the arm's two parts pooled over cameras and the whole hypothesis's
+/// overlap with the feature region.
+fn pool_arms(round: &Round, particles: usize, out: &mut Vec<Pooled>) {
+    out.clear();
+    out.resize(particles, Pooled::default());
+    for reply in &round.replies {
+        let s = &reply.scores;
+        if usize::from(s.parts_per_particle) != ARM_PARTS
+            || s.parts.len() != particles * ARM_PARTS
+            || s.bodies.len() != particles
+        {
+            continue;
+        }
+        for (i, (chunk, body)) in s.parts.chunks_exact(ARM_PARTS).zip(&s.bodies).enumerate() {
+            out[i].add(&chunk[2]);
+            out[i].add(&chunk[3]);
+            out[i].add_body(body, s.feature_total);
+        }
+    }
+}
+
+/// The arm hypotheses' scores into `out`, block by block (one side's particles, one side's
+/// length candidates): the parts' score times the overlap relative to the block's best
+/// overlap. Relative, because the other arm's region is never explained by one arm's
+/// hypothesis, so the absolute overlap depends on the pose; the best keeps its part score,
+/// which the tracking thresholds read.
+fn arm_scores(pooled: &[Pooled], blocks: &[usize], lik: &LikelihoodConfig, out: &mut Vec<f64>) {
+    out.clear();
+    let mut from = 0;
+    for &n in blocks {
+        let block = &pooled[from.min(pooled.len())..(from + n).min(pooled.len())];
+        let best = block.iter().map(Pooled::overlap).fold(0.0, f64::max);
+        out.extend(block.iter().map(|p| {
+            let relative = if best > 0.0 { p.overlap() / best } else { 0.0 };
+            p.score(lik) * relative.powf(lik.overlap_weight)
+        }));
+        from += n;
+    }
+}
+
+/// Pools every answering camera's counts per particle (its `ppp` parts together).
+fn pool(round: &Round, ppp: usize, particles: usize, out: &mut Vec<Pooled>) {
+    out.clear();
+    out.resize(particles, Pooled::default());
+    for reply in &round.replies {
+        let s = &reply.scores;
+        if usize::from(s.parts_per_particle) != ppp || s.parts.len() != particles * ppp {
+            // A reply of the wrong shape (a confused or hostile agent) is ignored.
+            continue;
+        }
+        for (i, chunk) in s.parts.chunks_exact(ppp).enumerate() {
+            for c in chunk {
+                out[i].add(c);
+            }
+        }
+    }
+}
+
+/// Length candidates: each candidate's overlap with the feature region, averaged over the
+/// sides that count (`k` candidates a side, left then right); empty when none counts. Not the
+/// filter's score, whose interior term favours a short limb (the whole of a short one lies
+/// inside the region) and drives the estimate to its lower bound; the overlap peaks near the
+/// right length, somewhat long (an ellipsoid's tip is thin, so a longer one covers the hand at
+/// little cost), which the bounds of the estimate limit (docs/tracker.md).
+fn candidate_scores(pooled: &[Pooled], k: usize, sides: [bool; 2]) -> Vec<f64> {
+    let used = sides.iter().filter(|&&s| s).count();
+    if k == 0 || pooled.len() < 2 * k || used == 0 {
+        return Vec::new();
+    }
+    (0..k)
+        .map(|i| (0..2).filter(|&s| sides[s]).map(|s| pooled[s * k + i].overlap()).sum::<f64>() / used as f64)
+        .collect()
+}
+
+/// Whether an arm's elbow and palm are both clear of the torso: above the shoulders, or out
+/// to the side beyond the shoulder by more than a forearm's width.
+fn forearm_clear_of_torso(joints: &Joints, torso: &TorsoFrame, dims: &BodyDims, side: Side) -> bool {
+    let (shoulder, elbow, palm) = match side {
+        Side::Left => (joints.left_shoulder, joints.left_elbow, joints.left_palm),
+        Side::Right => (joints.right_shoulder, joints.right_elbow, joints.right_palm),
+    };
+    let across = torso.rotation * glam::DVec3::X;
+    let side_of = |p: glam::DVec3| (p - joints.neck).dot(across).abs();
+    let clear = |p: glam::DVec3| p.y > shoulder.y || side_of(p) > side_of(shoulder) + 2.0 * dims.lower_arm_width_mm;
+    clear(elbow) && clear(palm)
+}
