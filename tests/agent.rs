@@ -93,7 +93,7 @@ fn http_get(port: u16, path: &str) -> String {
 #[test]
 fn agent_processes_frames_publishes_features_and_scores_particles() {
     let router = Router::start();
-    let _agent = start_agent(&router, "left", &[]);
+    let _agent = start_agent(&router, "left", &["--plugin", "plugins/dist/motion-edge.wasm"]);
     let session = router.client();
     let status = session.declare_subscriber("ww/cam/left/status").wait().unwrap();
     let feature = session.declare_subscriber("ww/cam/left/feature").wait().unwrap();
@@ -202,7 +202,7 @@ fn too_many_particles_are_refused_by_the_configured_limit() {
 #[test]
 fn plugin_query_reports_and_hot_swaps_refusing_broken_plugins() {
     let router = Router::start();
-    let _agent = start_agent(&router, "left", &[]);
+    let _agent = start_agent(&router, "left", &["--plugin", "plugins/dist/motion-edge.wasm"]);
     let session = router.client();
     let ask = |payload: Option<Vec<u8>>| -> serde_json::Value {
         let mut get = session

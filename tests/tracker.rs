@@ -22,7 +22,7 @@ fn small_booth(dir: &TempDir) -> String {
         .replace("root = 1000", "root = 500")
         .replace("shoulder = 1000", "shoulder = 500")
         .replace("elbow = 1000", "elbow = 500")
-        .replace("round_deadline_ms = 25", "round_deadline_ms = 200");
+        .replace("round_deadline_ms = 100", "round_deadline_ms = 200");
     let path = dir.0.join("booth.toml");
     std::fs::write(&path, text).unwrap();
     path.to_str().unwrap().to_owned()

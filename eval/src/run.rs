@@ -66,8 +66,7 @@ pub fn configured_booth(booth: &Booth, opts: &EvalOptions) -> Result<Booth, Conf
         file.tracker.scheme = s;
     }
     if let Some(n) = opts.particles {
-        let p = &mut file.tracker.particles;
-        (p.root, p.shoulder, p.elbow, p.whole) = (n, n, n, 3 * n);
+        file.tracker.particles = ww_model::config::ParticleCounts::per_part(n);
     }
     if let Some(p) = &opts.plugin {
         file.agent.plugin = p.clone();

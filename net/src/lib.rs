@@ -195,7 +195,21 @@ pub fn stop_on_signal() -> std::sync::Arc<std::sync::atomic::AtomicBool> {
     stop
 }
 
-/// Resolves on Ctrl-C or SIGTERM.
+/// Set by a supervising process (`ww demo`) on its children: a child stops when its standard
+/// input closes, so it stops when the supervisor closes the pipe and also when the supervisor
+/// dies, however it dies (no orphans).
+pub const STOP_ON_STDIN_EOF: &str = "WW_STOP_ON_STDIN_EOF";
+
+/// Resolves when standard input reaches its end, if [`STOP_ON_STDIN_EOF`] is set; never
+/// otherwise.
+async fn stdin_closed() {
+    if std::env::var_os(STOP_ON_STDIN_EOF).is_none() {
+        return std::future::pending().await;
+    }
+    let _ = tokio::task::spawn_blocking(|| std::io::copy(&mut std::io::stdin().lock(), &mut std::io::sink())).await;
+}
+
+/// Resolves on Ctrl-C or SIGTERM (or the supervisor's pipe closing, see [`STOP_ON_STDIN_EOF`]).
 pub async fn wait_for_signal() {
     #[cfg(unix)]
     {
@@ -205,6 +219,7 @@ pub async fn wait_for_signal() {
                 tokio::select! {
                     _ = tokio::signal::ctrl_c() => {}
                     _ = term.recv() => {}
+                    _ = stdin_closed() => {}
                 }
             }
             Err(_) => {

@@ -3,6 +3,7 @@
 mod agent;
 mod args;
 mod bench;
+mod demo;
 mod camera;
 mod eval;
 mod plugin;
@@ -24,6 +25,9 @@ pub struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// The whole booth on this machine: router, synthetic booth, three agents and the tracker,
+    /// with a line a second of fps, latency and hand error.
+    Demo(demo::DemoArgs),
     /// Camera model: project points, cast rays, triangulate, check a booth file.
     #[command(subcommand)]
     Camera(camera::CameraCommand),
@@ -50,6 +54,7 @@ impl Cli {
     /// Runs the chosen subcommand. Errors are reported once, by `main`, with exit code 2.
     pub fn run(self) -> anyhow::Result<ExitCode> {
         match self.command {
+            Command::Demo(c) => c.run(),
             Command::Camera(c) => c.run(),
             Command::Sim(c) => c.run(),
             Command::Plugin(c) => c.run(),

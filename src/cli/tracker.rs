@@ -12,6 +12,10 @@ pub struct TrackerArgs {
     /// Filter scheme instead of the booth's `[tracker] scheme`.
     #[arg(long, value_enum)]
     scheme: Option<SchemeArg>,
+    /// Particles per body part instead of the booth's (every filter; the whole-body filter
+    /// gets three times as many).
+    #[arg(long)]
+    particles: Option<usize>,
     /// Stop after this many frames (default: run until interrupted).
     #[arg(long)]
     frames: Option<u64>,
@@ -26,6 +30,11 @@ impl TrackerArgs {
         let mut booth = self.booth.load()?;
         if let Some(s) = self.scheme {
             booth.file.tracker.scheme = Scheme::from(s);
+        }
+        if let Some(n) = self.particles {
+            booth.file.tracker.particles = ww_model::config::ParticleCounts::per_part(n);
+            let source = booth.source.clone();
+            booth = ww_model::config::Booth::from_file(booth.file, &source)?;
         }
         let keys = self.zenoh.keys()?;
         let session = zenoh::Wait::wait(zenoh::open(self.zenoh.zenoh_config()?)).map_err(|e| {

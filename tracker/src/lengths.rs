@@ -1,7 +1,7 @@
 //! The user's size, measured online (the thesis's constant hand offset came from fixed
 //! proportions, 5.1.2.3 and 6.2): the height from the tracked head (standing on the floor), and
 //! the forearm-with-hand length from length candidates scored alongside each elbow round (by
-//! their overlap with the feature region), followed by a slow filter.
+//! their balanced coverage of the feature region, see `tracker.rs`), followed by a slow filter.
 //!
 //! The upper arm keeps its proportion of the height: it lies against the torso, which the
 //! model's shoulders ellipsoid covers only in part, so a longer upper arm explains torso region
@@ -17,7 +17,7 @@ const GAIN: f64 = 0.15;
 /// The height's smoothing.
 const HEIGHT_GAIN: f64 = 0.1;
 /// How far the forearm may depart from the proportions: some four standard deviations of the
-/// forearm-to-height ratio among adults, so a measurement bias cannot run away.
+/// forearm-to-height ratio among adults.
 const SCALE_RANGE: [f64; 2] = [0.8, 1.2];
 /// A candidate set this flat says nothing.
 const MIN_CONTRAST: f64 = 0.01;

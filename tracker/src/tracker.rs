@@ -502,20 +502,33 @@ fn pool(round: &Round, ppp: usize, particles: usize, out: &mut Vec<Pooled>) {
     }
 }
 
-/// Length candidates: each candidate's overlap with the feature region, averaged over the
-/// sides that count (`k` candidates a side, left then right); empty when none counts. Not the
-/// filter's score, whose interior term favours a short limb (the whole of a short one lies
-/// inside the region) and drives the estimate to its lower bound; the overlap peaks near the
-/// right length, somewhat long (an ellipsoid's tip is thin, so a longer one covers the hand at
-/// little cost), which the bounds of the estimate limit (docs/tracker.md).
+/// Length candidates: each candidate's balanced coverage, averaged over the sides that count
+/// (`k` candidates a side, left then right); empty when none counts. Balanced coverage is
+/// feature pixels minus background pixels inside the arm, pooled over cameras: a longer
+/// forearm gains while the pixels it adds are mostly feature, so the peak is where the added
+/// pixels turn to background, the region's end. Neither the filter's score nor the overlap
+/// will do: the score's interior term favours a short limb (the whole of a short one lies
+/// inside the region), and the overlap a long one (the whole silhouette is large, so covering
+/// a little more of it outweighs adding background at the thin tip); both ran to the bounds.
 fn candidate_scores(pooled: &[Pooled], k: usize, sides: [bool; 2]) -> Vec<f64> {
     let used = sides.iter().filter(|&&s| s).count();
     if k == 0 || pooled.len() < 2 * k || used == 0 {
         return Vec::new();
     }
-    (0..k)
-        .map(|i| (0..2).filter(|&s| sides[s]).map(|s| pooled[s * k + i].overlap()).sum::<f64>() / used as f64)
-        .collect()
+    let balanced = |p: &Pooled| 2.0 * p.inside_feature as f64 - p.inside as f64;
+    let per_side = |s: usize| {
+        let values: Vec<f64> = pooled[s * k..(s + 1) * k].iter().map(balanced).collect();
+        // Relative to the side's largest magnitude, so the contrast test is scale-free.
+        let scale = values.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1.0);
+        values.into_iter().map(move |v| v / scale)
+    };
+    let mut out = vec![0.0; k];
+    for s in (0..2).filter(|&s| sides[s]) {
+        for (o, v) in out.iter_mut().zip(per_side(s)) {
+            *o += v / used as f64;
+        }
+    }
+    out
 }
 
 /// Whether an arm's elbow and palm are both clear of the torso: above the shoulders, or out

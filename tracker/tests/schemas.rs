@@ -81,7 +81,7 @@ fn estimate() -> FrameEstimate {
         tracking: Tracking { root: true, shoulders: [true, false], elbows: [true, true] },
         confidence: [0.7, 0.6, 0.5, 0.6, 0.5],
         cameras: vec!["ceiling".into(), "left".into()],
-        missing: vec![("right".into(), "no answer within 25 ms".into())],
+        missing: vec![("right".into(), "no answer within 100 ms".into())],
     }
 }
 

@@ -28,6 +28,14 @@ pub struct ParticleCounts {
     pub whole: usize,
 }
 
+impl ParticleCounts {
+    /// `n` particles for every part's filter, three times as many for the whole-body filter
+    /// (which covers all parts at once).
+    pub fn per_part(n: usize) -> Self {
+        Self { root: n, shoulder: n, elbow: n, whole: 3 * n }
+    }
+}
+
 impl Default for ParticleCounts {
     fn default() -> Self {
         Self { root: 1000, shoulder: 1000, elbow: 1000, whole: 3000 }
@@ -198,7 +206,9 @@ fn default_seed() -> u64 {
 }
 
 fn default_deadline() -> u64 {
-    25
+    // A round of 500 arm hypotheses takes 20 to 60 ms per camera on a loaded 2-core machine
+    // (the demo); a shorter deadline leaves every camera out.
+    100
 }
 
 impl Default for TrackerConfig {

@@ -1,0 +1,316 @@
+//! `ww demo`: the whole booth on one machine. The router, the synthetic booth, three camera
+//! agents and the tracker run as child processes of this binary over loopback Zenoh; this
+//! process watches `ww/hands` against `ww/sim/truth`, prints a line a second and a summary.
+//! Children stop when their standard input closes (`ww_net::STOP_ON_STDIN_EOF`), so none is
+//! left behind however the demo ends.
+
+use std::collections::BTreeMap;
+use std::io::{BufRead, BufReader};
+use std::path::PathBuf;
+use std::process::{Child, Command, ExitCode, Stdio};
+use std::sync::atomic::Ordering;
+use std::sync::mpsc;
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, bail};
+use serde_json::Value;
+use zenoh::Wait;
+
+use super::args::BoothArg;
+
+/// Demo arguments.
+#[derive(Debug, clap::Args)]
+pub struct DemoArgs {
+    /// Scenario: any scenario file, or a shipped name such as gestures.
+    #[arg(long, default_value = "gestures", value_parser = super::args::scenario)]
+    scenario: PathBuf,
+    /// Stop after this many seconds (the scenario repeats); default: one pass of the scenario.
+    #[arg(long)]
+    seconds: Option<f64>,
+    /// Particles per body part instead of the booth's.
+    #[arg(long)]
+    particles: Option<usize>,
+    /// The router's port on 127.0.0.1.
+    #[arg(long, default_value_t = 7447)]
+    port: u16,
+    /// The router's REST address (server-sent events for browsers and curl).
+    #[arg(long, value_name = "ADDR", default_value = "127.0.0.1:8000")]
+    rest: String,
+    /// The router's websocket (remote-api) address.
+    #[arg(long, value_name = "ADDR", default_value = "127.0.0.1:10000")]
+    websocket: String,
+    /// Show every child's log lines.
+    #[arg(long)]
+    verbose: bool,
+    #[command(flatten)]
+    booth: BoothArg,
+}
+
+/// A child `ww` process; its stdin is the stop pipe, its stderr lines arrive on a channel.
+struct Node {
+    name: String,
+    child: Child,
+    lines: mpsc::Receiver<String>,
+}
+
+impl Node {
+    fn spawn(name: &str, args: &[&str], verbose: bool) -> anyhow::Result<Self> {
+        let exe = std::env::current_exe().context("cannot find the ww executable")?;
+        let mut child = Command::new(exe)
+            .args(args)
+            .env(ww_net::STOP_ON_STDIN_EOF, "1")
+            .stdin(Stdio::piped())
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .with_context(|| format!("cannot start the {name}"))?;
+        let (tx, lines) = mpsc::channel();
+        let err = child.stderr.take().context("no stderr pipe")?;
+        let label = name.to_owned();
+        std::thread::spawn(move || {
+            for line in BufReader::new(err).lines().map_while(Result::ok) {
+                if verbose {
+                    eprintln!("[{label}] {line}");
+                }
+                let _ = tx.send(line);
+            }
+        });
+        Ok(Self { name: name.to_owned(), child, lines })
+    }
+
+    /// Waits for a log line containing `needle`; the child's last lines explain a failure.
+    fn wait_for(&mut self, needle: &str, timeout: Duration) -> anyhow::Result<()> {
+        let deadline = Instant::now() + timeout;
+        let mut last = Vec::new();
+        loop {
+            match self.lines.recv_timeout(deadline.saturating_duration_since(Instant::now())) {
+                Ok(line) if line.contains(needle) => return Ok(()),
+                Ok(line) => last.push(line),
+                Err(_) => {
+                    let status = self.child.try_wait().ok().flatten();
+                    let why = status.map_or_else(|| "did not get ready".to_owned(), |s| format!("exited ({s})"));
+                    let tail = last.iter().rev().take(5).rev().cloned().collect::<Vec<_>>().join("\n  ");
+                    bail!("the {} {why} within {timeout:?}; its last lines:\n  {tail}", self.name);
+                }
+            }
+        }
+    }
+
+    fn exited(&mut self) -> bool {
+        self.child.try_wait().ok().flatten().is_some()
+    }
+
+    /// Closes the stop pipe and waits a little; kills it if it does not stop.
+    fn stop(&mut self) {
+        drop(self.child.stdin.take());
+        let deadline = Instant::now() + Duration::from_secs(5);
+        while Instant::now() < deadline {
+            if self.exited() {
+                return;
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+/// All children, stopped in reverse start order when dropped.
+#[derive(Default)]
+struct Nodes(Vec<Node>);
+
+impl Drop for Nodes {
+    fn drop(&mut self) {
+        for n in self.0.iter_mut().rev() {
+            n.stop();
+        }
+    }
+}
+
+fn palm(v: &Value) -> Option<[f64; 3]> {
+    let a = v.as_array()?;
+    Some([a.first()?.as_f64()?, a.get(1)?.as_f64()?, a.get(2)?.as_f64()?])
+}
+
+fn dist_cm(a: [f64; 3], b: [f64; 3]) -> f64 {
+    100.0 * ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+}
+
+/// What the demo has seen.
+#[derive(Default)]
+struct Watch {
+    truth: BTreeMap<u64, [[f64; 3]; 2]>,
+    errors_cm: Vec<f64>,
+    tracking: (usize, usize),
+    latency_ms: Vec<f64>,
+    last_status: Option<Value>,
+    last_hands: Option<(u64, [[f64; 3]; 2], Option<[f64; 2]>)>,
+}
+
+impl Watch {
+    fn truth(&mut self, v: &Value) {
+        let j = &v["joints_mm"];
+        if let (Some(f), Some(l), Some(r)) = (v["frame"].as_u64(), palm(&j["left_palm"]), palm(&j["right_palm"])) {
+            self.truth.insert(f, [l.map(|x| x / 1000.0), r.map(|x| x / 1000.0)]);
+            while self.truth.len() > 600 {
+                self.truth.pop_first();
+            }
+        }
+    }
+
+    fn hands(&mut self, v: &Value) {
+        let (Some(f), Some(l), Some(r)) = (v["frame"].as_u64(), palm(&v["left"]["raw_m"]), palm(&v["right"]["raw_m"])) else {
+            return;
+        };
+        let err = self.truth.get(&f).map(|t| [dist_cm(l, t[0]), dist_cm(r, t[1])]);
+        if let Some(e) = err {
+            self.errors_cm.extend(e);
+            self.tracking.1 += 1;
+            if v["tracking"].as_bool() == Some(true) {
+                self.tracking.0 += 1;
+            }
+        }
+        self.last_hands = Some((f, [l, r], err));
+    }
+
+    fn line(&self, t_s: f64) -> String {
+        let s = self.last_status.as_ref();
+        let fps = s.and_then(|s| s["fps"].as_f64()).unwrap_or(0.0);
+        let lat = |k: &str| s.and_then(|s| s["latency_ms"][k].as_f64()).unwrap_or(0.0);
+        let cams = s.and_then(|s| s["cameras_in_use"].as_array().map(Vec::len)).unwrap_or(0);
+        let hands = match &self.last_hands {
+            Some((f, [l, r], err)) => {
+                let e = |i: usize| err.map_or_else(|| "   -   ".to_owned(), |e| format!("{:5.1} cm", e[i]));
+                format!(
+                    "frame {f:5}  left ({:+.2} {:+.2} {:+.2}) m err {}  right ({:+.2} {:+.2} {:+.2}) m err {}",
+                    l[0], l[1], l[2], e(0), r[0], r[1], r[2], e(1)
+                )
+            }
+            None => "waiting for ww/hands".to_owned(),
+        };
+        format!("{t_s:5.0} s  {fps:5.1} fps  latency p50 {:3.0} ms p99 {:3.0} ms  {cams} cameras  {hands}", lat("p50"), lat("p99"))
+    }
+}
+
+impl DemoArgs {
+    pub fn run(self) -> anyhow::Result<ExitCode> {
+        let booth_file = self.booth.booth.to_string_lossy().into_owned();
+        let booth = self.booth.load()?;
+        let scenario = self.scenario.to_string_lossy().into_owned();
+        let endpoint = format!("tcp/127.0.0.1:{}", self.port);
+        let stop = ww_net::stop_on_signal();
+        let v = self.verbose;
+        let mut nodes = Nodes::default();
+        let ready = Duration::from_secs(60);
+
+        eprintln!("demo: router on {endpoint}");
+        let mut router =
+            Node::spawn("router", &["router", "--listen", &endpoint, "--rest", &self.rest, "--websocket", &self.websocket], v)?;
+        router.wait_for("router: ready", ready)?;
+        nodes.0.push(router);
+        let common = ["--booth", booth_file.as_str(), "--connect", endpoint.as_str()];
+        let cameras: Vec<String> = booth.cameras().iter().map(|c| c.name.clone()).collect();
+        for cam in &cameras {
+            let mut args = vec!["agent", "--camera", cam.as_str()];
+            args.extend(common);
+            let mut agent = Node::spawn(&format!("agent {cam}"), &args, v)?;
+            agent.wait_for(&format!("agent {cam}: ready"), ready)?;
+            nodes.0.push(agent);
+        }
+        eprintln!("demo: {} camera agents ready ({})", cameras.len(), cameras.join(", "));
+        let particles = self.particles.map(|n| n.to_string());
+        let mut args = vec!["tracker"];
+        args.extend(common);
+        if let Some(p) = &particles {
+            args.extend(["--particles", p.as_str()]);
+        }
+        let mut tracker = Node::spawn("tracker", &args, v)?;
+        tracker.wait_for("tracker: ready", ready)?;
+        nodes.0.push(tracker);
+
+        let session = zenoh::open(ww_net::ZenohArgs::connecting_to(&endpoint).zenoh_config()?)
+            .wait()
+            .map_err(|e| anyhow::anyhow!("cannot connect to the demo's router at {endpoint}: {e}"))?;
+        let hands = session.declare_subscriber("ww/hands").wait().map_err(|e| anyhow::anyhow!("{e}"))?;
+        let truth = session.declare_subscriber("ww/sim/truth").wait().map_err(|e| anyhow::anyhow!("{e}"))?;
+        let status = session.declare_subscriber("ww/tracker/status").wait().map_err(|e| anyhow::anyhow!("{e}"))?;
+
+        let wait = cameras.len().to_string();
+        let mut args = vec!["sim", "publish", "--scenario", scenario.as_str(), "--realtime", "--wait-agents", wait.as_str(), "--wait-tracker"];
+        args.extend(common);
+        if self.seconds.is_some() {
+            args.push("--repeat");
+        }
+        let sim = Node::spawn("sim", &args, v)?;
+        nodes.0.push(sim);
+        eprintln!("demo: publishing {scenario}; Ctrl-C stops");
+
+        let start = Instant::now();
+        let mut watch = Watch::default();
+        let mut next_line = start + Duration::from_secs(1);
+        let json = |s: zenoh::sample::Sample| serde_json::from_slice::<Value>(&s.payload().to_bytes()).ok();
+        while !stop.load(Ordering::Relaxed) {
+            if self.seconds.is_some_and(|s| start.elapsed().as_secs_f64() >= s) {
+                break;
+            }
+            if let Some(n) = nodes.0.iter_mut().find_map(|n| n.exited().then_some(&n.name)) {
+                if n == "sim" {
+                    break; // one pass of the scenario is over
+                }
+                bail!("the {n} stopped unexpectedly (run with --verbose to see its log)");
+            }
+            // Wait for the next hands message (or a twentieth of a second), then take what else came.
+            if let Ok(Some(s)) = hands.recv_timeout(Duration::from_millis(50)) {
+                if let Some(v) = json(s) {
+                    watch.hands(&v);
+                }
+            }
+            while let Ok(Some(s)) = truth.try_recv() {
+                if let Some(v) = json(s) {
+                    watch.truth(&v);
+                }
+            }
+            while let Ok(Some(s)) = hands.try_recv() {
+                if let Some(v) = json(s) {
+                    watch.hands(&v);
+                }
+            }
+            while let Ok(Some(s)) = status.try_recv() {
+                if let Some(v) = json(s) {
+                    if let Some(l) = v["latency_ms"]["last"].as_f64() {
+                        watch.latency_ms.push(l);
+                    }
+                    watch.last_status = Some(v);
+                }
+            }
+            if Instant::now() >= next_line {
+                println!("{}", watch.line(start.elapsed().as_secs_f64()));
+                next_line += Duration::from_secs(1);
+            }
+        }
+        let elapsed = start.elapsed().as_secs_f64();
+        drop(nodes);
+        println!("{}", summary(&watch, elapsed));
+        Ok(ExitCode::SUCCESS)
+    }
+}
+
+fn summary(w: &Watch, elapsed_s: f64) -> String {
+    let d = ww_eval::metrics::Distribution::of(&w.errors_cm);
+    let mut lat = w.latency_ms.clone();
+    lat.sort_by(f64::total_cmp);
+    let at = |q: f64| lat.get(((lat.len() as f64 - 1.0) * q).round() as usize).copied().unwrap_or(0.0);
+    let frames = w.tracking.1;
+    format!(
+        "\nsummary: {frames} frames with truth in {elapsed_s:.0} s ({:.1} fps)\n  hand error, cm   mean {:.2}  std {:.2}  <5cm {:.1}%  <10cm {:.1}%  <20cm {:.1}%\n  tracking          {:.1}% of frames\n  latency, ms       p50 {:.0}  p99 {:.0} (capture to ww/hands)",
+        frames as f64 / elapsed_s.max(1e-9),
+        d.mean,
+        d.std,
+        100.0 * d.within_5,
+        100.0 * d.within_10,
+        100.0 * d.within_20,
+        100.0 * w.tracking.0 as f64 / frames.max(1) as f64,
+        at(0.5),
+        at(0.99),
+    )
+}
