@@ -147,6 +147,10 @@ fn bad_input_gets_a_clear_error_and_exit_code_2() {
         ),
         (vec!["sim", "truth", "--scenario", &missing_bvh, "--frame", "0"], "cannot read BVH clip".into()),
         (
+            vec!["sim", "truth", "--scenario", "gesturez", "--frame", "0"],
+            "gesturez is neither a file nor a shipped scenario (clay, gestures, ".into(),
+        ),
+        (
             vec!["sim", "truth", "--scenario", &bad_csv, "--frame", "0"],
             "bad.csv:3: column head_y is \"ten\", not a number".into(),
         ),

@@ -20,7 +20,8 @@ fn python() -> PathBuf {
     if !has(&py) {
         let made = Command::new("python3").args(["-m", "venv"]).arg(&venv).status().unwrap();
         assert!(made.success(), "python3 -m venv failed (Debian: apt install python3-venv)");
-        let pip = Command::new(&py).args(["-m", "pip", "install", "--quiet", "eclipse-zenoh==1.10.2"]).status().unwrap();
+        let pip =
+            Command::new(&py).args(["-m", "pip", "install", "--quiet", "eclipse-zenoh==1.10.2"]).status().unwrap();
         assert!(pip.success(), "pip install eclipse-zenoh==1.10.2 failed");
     }
     assert!(has(&py));

@@ -169,7 +169,7 @@ mod tests {
         assert_eq!(m.dist(6, 4), 23, "sqrt(2) in 1/16 px");
         assert_eq!(m.dist(0, 9), 64, "far away: the cap of 4 px");
         assert_eq!(m.row_dist(5, 4, 6), 36 + 32 + 36, "sqrt(5), 2, sqrt(5) px in 1/16 px");
-        assert_eq!(m.row_matched(5, 0, 19), 3, "columns 5, 9 and 19 of row 5 are within 2 px");
+        assert_eq!(m.row_matched(5, 0, 19), 2, "columns 5 and 19 of row 5 are within 2 px of an edge (9 is region)");
         assert!(m.is_matched(6, 4) && !m.is_matched(0, 9));
         // Region pixels (nonzero, not 255) count as feature but are no edges.
         let mut r = vec![0u8; w * h];

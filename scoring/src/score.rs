@@ -15,6 +15,9 @@ use crate::maps::FeatureMaps;
 /// just outside the image come from the conic (a boundary pixel on the image's edge needs them).
 #[derive(Debug, Default, Clone)]
 struct PartSpans {
+    /// The ellipsoid and image height these spans are of: a request repeats parts (every arm
+    /// hypothesis carries the same head and shoulders), and their spans are kept.
+    source: Option<(Ellipsoid, i32)>,
     top: i32,
     spans: Vec<(i32, i32)>,
     depth: f64,
@@ -137,34 +140,42 @@ impl Scorer {
     ) -> BodyCounts {
         let (w, h) = (maps.width() as i32, maps.height() as i32);
         self.parts.resize_with(parts.len(), PartSpans::default);
-        // First every part's spans, inside counts and depth; then the boundaries.
+        // First every part's spans (kept from the last particle when the part is the same),
+        // inside counts and depth; then the boundaries.
         for (i, e) in parts.iter().enumerate() {
-            let conic = self.conic(e);
-            let depth = self.depth(e);
             let p = &mut self.parts[i];
-            p.spans.clear();
-            p.top = 0;
-            p.depth = f64::INFINITY;
-            p.conic = conic;
-            p.height = h;
-            out[i] = PartCounts::default();
-            let Some(conic) = conic else { continue };
-            p.depth = depth;
-            let mut first_row = None;
-            for span in conic.row_spans_fast(h as u32) {
-                let top = *first_row.get_or_insert(span.row);
-                while p.spans.len() < (span.row - top) as usize {
-                    p.spans.push((1, 0));
-                }
-                p.spans.push((span.first_col, span.last_col));
-                let (x0, x1) = (span.first_col.max(0), span.last_col.min(w - 1));
-                if x0 <= x1 {
-                    out[i].inside += (x1 - x0 + 1) as u32;
-                    out[i].inside_feature += maps.row_count(span.row as usize, x0 as usize, x1 as usize);
+            if p.source != Some((*e, h)) {
+                let conic = self.conic(e);
+                let depth = self.depth(e);
+                let p = &mut self.parts[i];
+                p.source = Some((*e, h));
+                p.spans.clear();
+                p.top = 0;
+                p.depth = f64::INFINITY;
+                p.conic = conic;
+                p.height = h;
+                if let Some(conic) = conic {
+                    p.depth = depth;
+                    let mut first_row = None;
+                    for span in conic.row_spans_fast(h as u32) {
+                        let top = *first_row.get_or_insert(span.row);
+                        while p.spans.len() < (span.row - top) as usize {
+                            p.spans.push((1, 0));
+                        }
+                        p.spans.push((span.first_col, span.last_col));
+                    }
+                    p.top = first_row.unwrap_or(0);
                 }
             }
-            p.top = first_row.unwrap_or(0);
-            out[i].projected = !p.spans.is_empty();
+            let p = &self.parts[i];
+            out[i] = PartCounts { projected: !p.spans.is_empty(), ..PartCounts::default() };
+            for (row, &(a, b)) in (p.top..).zip(&p.spans) {
+                let (x0, x1) = (a.max(0), b.min(w - 1));
+                if x0 <= x1 {
+                    out[i].inside += (x1 - x0 + 1) as u32;
+                    out[i].inside_feature += maps.row_count(row as usize, x0 as usize, x1 as usize);
+                }
+            }
         }
         for (i, counts) in out.iter_mut().enumerate().take(parts.len()) {
             if !counts.projected {

@@ -156,3 +156,37 @@ fn parts_behind_the_camera_do_not_project() {
     };
     assert_eq!(scorer.score_part(&maps, &behind), PartCounts::default());
 }
+
+#[test]
+fn parts_repeated_across_particles_and_frames_score_as_if_new() {
+    // Arm hypotheses share the head and shoulders; the scorer keeps their spans, and must still
+    // count them against the current maps and with the current particle's other parts.
+    let mut rng = Rng::new(9);
+    for view in views() {
+        let (w, h) = (view.width_px as usize, view.height_px as usize);
+        let mut maps = FeatureMaps::new(12, 2.0);
+        let mut scorer = Scorer::new(&view);
+        let centre = DVec3::new(0.0, 1300.0, 1000.0);
+        let shared: Vec<Ellipsoid> = (0..2)
+            .map(|_| Ellipsoid {
+                centre_mm: centre + DVec3::new(rng.normal(), 0.0, rng.normal()) * 80.0,
+                ..random_part(&mut rng)
+            })
+            .collect();
+        for frame in 0..3 {
+            maps.build(&feature_image(&mut rng, w, h), w);
+            for _ in 0..5 {
+                let mut parts = shared.clone();
+                parts.extend((0..2).map(|_| Ellipsoid {
+                    centre_mm: centre + DVec3::new(rng.normal(), rng.normal(), rng.normal()) * 150.0,
+                    ..random_part(&mut rng)
+                }));
+                let (mut fast, mut slow) = ([PartCounts::default(); 4], [PartCounts::default(); 4]);
+                let fast_body = scorer.score_particle(&maps, &parts, true, &mut fast);
+                let slow_body = reference::score_particle(&scorer, &maps, &parts, true, &mut slow);
+                assert_eq!(fast, slow, "{} frame {frame}", view.name);
+                assert_eq!(fast_body, slow_body, "{} frame {frame}", view.name);
+            }
+        }
+    }
+}

@@ -84,21 +84,23 @@ pub const SCENARIO_DIR: &str = "config/scenarios";
 /// config/scenarios/gestures.toml).
 pub fn scenario(s: &str) -> Result<PathBuf, String> {
     let path = PathBuf::from(s);
-    if path.exists() {
+    let is_name = !s.is_empty() && !s.contains(['/', '\\']) && path.extension().is_none();
+    if path.exists() || !is_name {
+        // A path: the scenario loader says what is wrong with it, with the file's name.
         return Ok(path);
     }
-    let is_name = !s.is_empty() && !s.contains(['/', '\\']) && path.extension().is_none();
-    if is_name {
-        let shipped = PathBuf::from(SCENARIO_DIR).join(format!("{s}.toml"));
-        if shipped.exists() {
-            return Ok(shipped);
-        }
+    let shipped = PathBuf::from(SCENARIO_DIR).join(format!("{s}.toml"));
+    if shipped.exists() {
+        return Ok(shipped);
     }
     let known = std::fs::read_dir(SCENARIO_DIR)
         .map(|dir| {
             let mut names: Vec<String> = dir
-                .filter_map(|e| e.ok()?.path().file_stem()?.to_str().map(str::to_owned))
-                .filter(|n| n != "README")
+                .filter_map(|e| {
+                    let p = e.ok()?.path();
+                    (p.extension()? == "toml").then_some(())?;
+                    p.file_stem()?.to_str().map(str::to_owned)
+                })
                 .collect();
             names.sort();
             names.join(", ")

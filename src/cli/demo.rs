@@ -159,7 +159,8 @@ impl Watch {
     }
 
     fn hands(&mut self, v: &Value) {
-        let (Some(f), Some(l), Some(r)) = (v["frame"].as_u64(), palm(&v["left"]["raw_m"]), palm(&v["right"]["raw_m"])) else {
+        let (Some(f), Some(l), Some(r)) = (v["frame"].as_u64(), palm(&v["left"]["raw_m"]), palm(&v["right"]["raw_m"]))
+        else {
             return;
         };
         let err = self.truth.get(&f).map(|t| [dist_cm(l, t[0]), dist_cm(r, t[1])]);
@@ -183,12 +184,23 @@ impl Watch {
                 let e = |i: usize| err.map_or_else(|| "   -   ".to_owned(), |e| format!("{:5.1} cm", e[i]));
                 format!(
                     "frame {f:5}  left ({:+.2} {:+.2} {:+.2}) m err {}  right ({:+.2} {:+.2} {:+.2}) m err {}",
-                    l[0], l[1], l[2], e(0), r[0], r[1], r[2], e(1)
+                    l[0],
+                    l[1],
+                    l[2],
+                    e(0),
+                    r[0],
+                    r[1],
+                    r[2],
+                    e(1)
                 )
             }
             None => "waiting for ww/hands".to_owned(),
         };
-        format!("{t_s:5.0} s  {fps:5.1} fps  latency p50 {:3.0} ms p99 {:3.0} ms  {cams} cameras  {hands}", lat("p50"), lat("p99"))
+        format!(
+            "{t_s:5.0} s  {fps:5.1} fps  latency p50 {:3.0} ms p99 {:3.0} ms  {cams} cameras  {hands}",
+            lat("p50"),
+            lat("p99")
+        )
     }
 }
 
@@ -204,8 +216,11 @@ impl DemoArgs {
         let ready = Duration::from_secs(60);
 
         eprintln!("demo: router on {endpoint}");
-        let mut router =
-            Node::spawn("router", &["router", "--listen", &endpoint, "--rest", &self.rest, "--websocket", &self.websocket], v)?;
+        let mut router = Node::spawn(
+            "router",
+            &["router", "--listen", &endpoint, "--rest", &self.rest, "--websocket", &self.websocket],
+            v,
+        )?;
         router.wait_for("router: ready", ready)?;
         nodes.0.push(router);
         let common = ["--booth", booth_file.as_str(), "--connect", endpoint.as_str()];
@@ -236,7 +251,16 @@ impl DemoArgs {
         let status = session.declare_subscriber("ww/tracker/status").wait().map_err(|e| anyhow::anyhow!("{e}"))?;
 
         let wait = cameras.len().to_string();
-        let mut args = vec!["sim", "publish", "--scenario", scenario.as_str(), "--realtime", "--wait-agents", wait.as_str(), "--wait-tracker"];
+        let mut args = vec![
+            "sim",
+            "publish",
+            "--scenario",
+            scenario.as_str(),
+            "--realtime",
+            "--wait-agents",
+            wait.as_str(),
+            "--wait-tracker",
+        ];
         args.extend(common);
         if self.seconds.is_some() {
             args.push("--repeat");

@@ -3,8 +3,8 @@
 mod agent;
 mod args;
 mod bench;
-mod demo;
 mod camera;
+mod demo;
 mod eval;
 mod plugin;
 mod router;
