@@ -136,6 +136,9 @@ fn dist_cm(a: [f64; 3], b: [f64; 3]) -> f64 {
     100.0 * ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
 }
 
+/// The newest hands: frame, both palms (m), their errors (cm) when the truth is known.
+type LastHands = (u64, [[f64; 3]; 2], Option<[f64; 2]>);
+
 /// What the demo has seen.
 #[derive(Default)]
 struct Watch {
@@ -144,7 +147,7 @@ struct Watch {
     tracking: (usize, usize),
     latency_ms: Vec<f64>,
     last_status: Option<Value>,
-    last_hands: Option<(u64, [[f64; 3]; 2], Option<[f64; 2]>)>,
+    last_hands: Option<LastHands>,
 }
 
 impl Watch {
@@ -284,10 +287,8 @@ impl DemoArgs {
                 bail!("the {n} stopped unexpectedly (run with --verbose to see its log)");
             }
             // Wait for the next hands message (or a twentieth of a second), then take what else came.
-            if let Ok(Some(s)) = hands.recv_timeout(Duration::from_millis(50)) {
-                if let Some(v) = json(s) {
-                    watch.hands(&v);
-                }
+            if let Ok(Some(v)) = hands.recv_timeout(Duration::from_millis(50)).map(|s| s.and_then(json)) {
+                watch.hands(&v);
             }
             while let Ok(Some(s)) = truth.try_recv() {
                 if let Some(v) = json(s) {
