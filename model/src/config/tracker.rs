@@ -133,10 +133,10 @@ pub struct TransitionConfig {
     pub position_diffusion_mm: f64,
     /// Diffusion of the torso yaw per frame, degrees.
     pub yaw_diffusion_deg: f64,
-    /// Share of each filter's particles drawn afresh every frame instead of from the
-    /// transition (anywhere in the limits; the root's around its estimate), so a better-scoring
-    /// place elsewhere is found even while the filter tracks a wrong one (0 is the thesis's
-    /// filter).
+    /// Share of each arm filter's (and the whole-body filter's) particles drawn anywhere in the
+    /// allowed set every frame instead of from the transition, so a better-scoring place
+    /// elsewhere is found even while the filter tracks a wrong one (0 is the thesis's filter;
+    /// the root never explores).
     #[serde(default = "default_explore")]
     pub explore_share: f64,
 }
