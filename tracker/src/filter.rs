@@ -29,12 +29,6 @@ pub trait Space {
     fn random(&self, rng: &mut Rng) -> Self::State;
     /// A state near `around` (respreading while searching).
     fn near(&self, around: &Self::State, rng: &mut Rng) -> Self::State;
-    /// An exploring particle while the estimate is `around`: anywhere, unless the space
-    /// knows better.
-    fn explore(&self, around: &Self::State, rng: &mut Rng) -> Self::State {
-        let _ = around;
-        self.random(rng)
-    }
     /// The transition: the own motion scaled by noise, a share of the parent's motion, diffusion,
     /// and the limits (eq. 31 to 34).
     fn propagate(
@@ -156,7 +150,7 @@ impl<S: Space> Filter<S> {
         let own = if self.regime == Regime::Tracking { self.velocity } else { self.space.still() };
         for (i, p) in self.particles.iter_mut().enumerate() {
             *p = if Self::is_explorer(i, t) {
-                self.space.explore(&self.estimate, &mut self.rng)
+                self.space.random(&mut self.rng)
             } else {
                 self.space.propagate(p, &own, parent, t, &mut self.rng)
             };

@@ -76,16 +76,6 @@ impl Space for RootSpace {
         })
     }
 
-    /// Around the estimate, not anywhere: a head does not jump across the booth, and one far
-    /// off that scores well for a frame would carry the whole body with it. Wide enough to
-    /// leave a wrong place a head's height off (the head on the shoulders).
-    fn explore(&self, around: &Root, rng: &mut Rng) -> Root {
-        self.clamp(Root {
-            head_mm: around.head_mm + gaussian3(rng) * 250.0,
-            yaw_rad: around.yaw_rad + rng.normal() * 0.5,
-        })
-    }
-
     fn propagate(
         &self,
         s: &Root,

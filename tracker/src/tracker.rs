@@ -7,7 +7,7 @@ use glam::DQuat;
 use ww_model::body::{
     BodyDims, JointLimits, Joints, Proportions, Side, TorsoFrame, UpperBodyPose, forward, lower_arm, upper_arm,
 };
-use ww_model::config::{Booth, LikelihoodConfig, Scheme, TrackerConfig};
+use ww_model::config::{Booth, LikelihoodConfig, Scheme, TrackerConfig, TransitionConfig};
 use ww_model::quadric::Ellipsoid;
 use ww_model::wire::{ScoreMode, Scores, WireEllipsoid};
 
@@ -186,9 +186,10 @@ impl Tracker {
         let t = &cfg.transition;
         let lik = &cfg.likelihood;
 
-        // Root phase: head and shoulders ellipsoids of every root particle (the root explores
-        // around its estimate only, see `RootSpace::explore`).
-        self.root.propagate(&(glam::DVec3::ZERO, 0.0), t);
+        // Root phase: head and shoulders ellipsoids of every root particle. The root does not
+        // explore: the head is always in view, and a far-off explorer that scores well for a
+        // frame would move the whole body (it recovers by the searching regime instead).
+        self.root.propagate(&(glam::DVec3::ZERO, 0.0), &TransitionConfig { explore_share: 0.0, ..*t });
         self.ellipsoids.clear();
         for r in self.root.particles() {
             let torso = TorsoFrame::new(&dims, r.head_mm, r.yaw_rad);
