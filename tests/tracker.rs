@@ -15,13 +15,10 @@ use zenoh::Wait;
 
 const TIMEOUT: Duration = Duration::from_secs(60);
 
-/// The shipped booth with fewer particles, so five processes share two cores at a usable rate.
+/// The shipped booth (500 particles a part) with a longer round deadline, for a loaded machine.
 fn small_booth(dir: &TempDir) -> String {
     let text = std::fs::read_to_string(support::root().join("config/booth.toml"))
         .unwrap()
-        .replace("root = 1000", "root = 500")
-        .replace("shoulder = 1000", "shoulder = 500")
-        .replace("elbow = 1000", "elbow = 500")
         .replace("round_deadline_ms = 100", "round_deadline_ms = 200");
     let path = dir.0.join("booth.toml");
     std::fs::write(&path, text).unwrap();

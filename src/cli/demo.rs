@@ -27,6 +27,11 @@ pub struct DemoArgs {
     /// Stop after this many seconds (the scenario repeats); default: one pass of the scenario.
     #[arg(long)]
     seconds: Option<f64>,
+    /// Pace the booth at the scenario's frame rate and skip the frames the machine cannot keep
+    /// up with (default: each frame waits until the tracker has published the last, so every
+    /// frame is tracked, slower than real time on a small machine).
+    #[arg(long)]
+    realtime: bool,
     /// Particles per body part instead of the booth's.
     #[arg(long)]
     particles: Option<usize>,
@@ -254,12 +259,13 @@ impl DemoArgs {
         let status = session.declare_subscriber("ww/tracker/status").wait().map_err(|e| anyhow::anyhow!("{e}"))?;
 
         let wait = cameras.len().to_string();
+        let pacing = if self.realtime { "--realtime" } else { "--lockstep" };
         let mut args = vec![
             "sim",
             "publish",
             "--scenario",
             scenario.as_str(),
-            "--realtime",
+            pacing,
             "--wait-agents",
             wait.as_str(),
             "--wait-tracker",

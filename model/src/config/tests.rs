@@ -93,10 +93,10 @@ fn bad_limits_body_and_tracker_values_are_named() {
     assert!(err.to_string().contains("body.default_height_mm"), "{err}");
     let err = load_with(|t| t.replace("hand = 0.10", "hand = 0.30")).unwrap_err();
     assert!(err.to_string().contains("body.proportions.hand"), "{err}");
-    let err = load_with(|t| t.replace("elbow = 1000", "elbow = 0")).unwrap_err();
+    let err = load_with(|t| t.replace("elbow = 500", "elbow = 0")).unwrap_err();
     assert!(err.to_string().contains("tracker.particles.elbow: 0 particles"), "{err}");
-    let err = load_with(|t| t.replace("elbow = 1000", "elbow = 999")).unwrap_err();
-    assert!(err.to_string().contains("999 elbow particles but 1000 shoulder particles"), "{err}");
+    let err = load_with(|t| t.replace("elbow = 500", "elbow = 499")).unwrap_err();
+    assert!(err.to_string().contains("499 elbow particles but 500 shoulder particles"), "{err}");
     let err = load_with(|t| t.replace("overlap_weight = 1.0", "overlap_weight = -1.0")).unwrap_err();
     assert!(err.to_string().contains("tracker.likelihood.overlap_weight"), "{err}");
     let err = load_with(|t| t.replace("scheme = \"decomposed\"", "scheme = \"both\"")).unwrap_err();

@@ -38,7 +38,7 @@ impl ParticleCounts {
 
 impl Default for ParticleCounts {
     fn default() -> Self {
-        Self { root: 1000, shoulder: 1000, elbow: 1000, whole: 3000 }
+        Self::per_part(500)
     }
 }
 
