@@ -28,9 +28,11 @@ fn thesis_row(label: &str, t: (f64, f64, [f64; 4])) -> String {
 /// The tables as text.
 pub fn tables(s: &Summary) -> String {
     let mut out = String::new();
+    // The whole-body scheme has one filter; its count is that filter's.
+    let per = if s.scheme == "whole" { "particles in the whole-body filter" } else { "particles a part" };
     let _ = writeln!(
         out,
-        "{} ({} scheme, {} plugin, {} frames, {} particles a part)",
+        "{} ({} scheme, {} plugin, {} frames, {} {per})",
         s.scenario, s.scheme, s.plugin, s.frames, s.particles_per_part
     );
     let (thesis_hand, thesis_angle, label) = if s.scheme == "whole" {
@@ -60,7 +62,7 @@ pub fn tables(s: &Summary) -> String {
     );
     let _ = writeln!(
         out,
-        "  speed                        {:.1} fps tracker ({:.1} fps with rendering), {} particles a part; thesis {:.1} fps with {}",
+        "  speed                        {:.1} fps tracker ({:.1} fps with rendering), {} {per}; thesis {:.1} fps with {}",
         s.tracker_fps,
         s.fps,
         s.particles_per_part,

@@ -7,7 +7,7 @@ use glam::DQuat;
 use ww_model::body::{
     BodyDims, JointLimits, Joints, Proportions, Side, TorsoFrame, UpperBodyPose, forward, lower_arm, upper_arm,
 };
-use ww_model::config::{Booth, LikelihoodConfig, Scheme, TrackerConfig, TransitionConfig};
+use ww_model::config::{Booth, LikelihoodConfig, Scheme, TrackerConfig, TransitionConfig, WholeEstimate};
 use ww_model::quadric::Ellipsoid;
 use ww_model::wire::{ScoreMode, Scores, WireEllipsoid};
 
@@ -122,8 +122,17 @@ impl Tracker {
         let p = &cfg.particles;
         let seed = cfg.seed;
         let root_space = RootSpace { bounds: RootBounds::default() };
-        let whole = (cfg.scheme == Scheme::Whole)
-            .then(|| Filter::new(PoseSpace { root: root_space, limits }, p.whole, seed ^ 0x5a5a, Estimate::Mean));
+        let whole = (cfg.scheme == Scheme::Whole).then(|| {
+            Filter::new(
+                PoseSpace { root: root_space, limits },
+                p.whole,
+                seed ^ 0x5a5a,
+                match cfg.whole_estimate {
+                    WholeEstimate::Mean => Estimate::Mean,
+                    WholeEstimate::Cluster => Estimate::Cluster,
+                },
+            )
+        });
         Self {
             root: Filter::new(root_space, p.root, seed, Estimate::Cluster),
             shoulders: [

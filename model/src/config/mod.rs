@@ -7,7 +7,7 @@ mod tests;
 mod tracker;
 
 pub use agent::AgentConfig;
-pub use tracker::{Interior, LikelihoodConfig, ParticleCounts, Scheme, TrackerConfig, TransitionConfig};
+pub use tracker::{Interior, LikelihoodConfig, ParticleCounts, Scheme, TrackerConfig, TransitionConfig, WholeEstimate};
 
 use std::path::{Path, PathBuf};
 

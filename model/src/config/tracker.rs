@@ -14,6 +14,17 @@ pub enum Scheme {
     Whole,
 }
 
+/// How the whole-body filter takes its estimate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum WholeEstimate {
+    /// The weighted mean of all particles (4.3.3.2).
+    #[default]
+    Mean,
+    /// The weighted mean of the heaviest cluster of local maxima (4.3.4.2).
+    Cluster,
+}
+
 /// Particles per filter.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -165,6 +176,9 @@ pub struct TrackerConfig {
     /// Filter scheme.
     #[serde(default)]
     pub scheme: Scheme,
+    /// The whole-body scheme's estimate.
+    #[serde(default)]
+    pub whole_estimate: WholeEstimate,
     /// Seed of the filters' random numbers (runs are reproducible).
     #[serde(default = "default_seed")]
     pub seed: u64,
@@ -215,6 +229,7 @@ impl Default for TrackerConfig {
     fn default() -> Self {
         Self {
             scheme: Scheme::default(),
+            whole_estimate: WholeEstimate::default(),
             seed: default_seed(),
             round_deadline_ms: default_deadline(),
             particles: ParticleCounts::default(),
