@@ -63,9 +63,6 @@ impl Errors {
             .filter_map(|(f, h)| self.truth.get(f).map(|t| (*f, dist(h[0], t[0]).max(dist(h[1], t[1])))))
             .collect();
         // Shown on failure (cargo test prints a failing test's output).
-        if let (Some((f, h)), true) = (self.hands.iter().next_back(), std::env::var_os("WW_TEST_VERBOSE").is_some()) {
-            eprintln!("frame {f}: hands {h:?} truth {:?}", self.truth.get(f));
-        }
         println!(
             "hand error by frame (m): {:?}",
             by_frame.iter().step_by(5).map(|(f, e)| (f, (e * 100.0).round() / 100.0)).collect::<Vec<_>>()

@@ -284,15 +284,7 @@ impl<S: Space> Filter<S> {
         self.weights.iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1)).map_or(0, |(i, _)| i)
     }
 
-    /// Changes the number of particles (resampled from the current set).
-    pub fn resize(&mut self, n: usize) {
-        let n = n.max(1);
-        let current = self.particles.clone();
-        self.particles = (0..n).map(|i| current[i % current.len()]).collect();
-        self.weights = vec![1.0 / n as f64; n];
-    }
-
-    /// Puts a state in as the estimate (the evaluation's oracle start, tests).
+    /// Puts a state in as the estimate (tests).
     pub fn seed_estimate(&mut self, s: S::State) {
         self.estimate = s;
         self.last_estimate = s;

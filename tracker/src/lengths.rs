@@ -5,7 +5,7 @@
 //!
 //! The upper arm keeps its proportion of the height: it lies against the torso, which the
 //! model's shoulders ellipsoid covers only in part, so a longer upper arm explains torso region
-//! and its candidates drift long (+10 to +20 % on gestures and tall-long-arms, measured with
+//! and its candidates drift long (+10 to +22 % on gestures and tall-long-arms, measured with
 //! `ww eval`), while the forearm's far end is free against the background.
 
 use ww_model::body::{BodyDims, Proportions};
@@ -29,14 +29,12 @@ pub struct Lengths {
     height_mm: f64,
     lower_scale: f64,
     enabled: bool,
-    /// Observations that moved an arm length.
-    pub updates: u64,
 }
 
 impl Lengths {
     /// Starts from a default height and the proportions.
     pub fn new(height_mm: f64, proportions: Proportions, enabled: bool) -> Self {
-        Self { proportions, height_mm, lower_scale: 1.0, enabled, updates: 0 }
+        Self { proportions, height_mm, lower_scale: 1.0, enabled }
     }
 
     /// The sizes in use.
@@ -71,7 +69,6 @@ impl Lengths {
         }
         self.lower_scale =
             (self.lower_scale * (1.0 + GAIN * (CANDIDATES[best.0] - 1.0))).clamp(SCALE_RANGE[0], SCALE_RANGE[1]);
-        self.updates += 1;
     }
 
     /// The current forearm-with-hand length relative to the proportions.

@@ -62,9 +62,8 @@ mod tests {
                 out_dev += y.length();
             }
         }
-        // 10 mm jitter moves at some 100 mm/s after the derivative filter, so the cutoff rises
-        // to about 3.5 Hz: an exponential average of alpha 0.4 at 30 Hz, which keeps about
-        // half the deviation (the still-point floor, 1.5 Hz, would keep a quarter).
+        // The jitter itself raises the cutoff above the 1.5 Hz floor (beta times its speed), so
+        // it is damped, not removed: the bounds say "clearly smoothed" and "not frozen".
         assert!(out_dev < 0.65 * raw_dev && out_dev > 0.2 * raw_dev, "jitter is reduced: {out_dev} vs {raw_dev}");
         let mut g = OneEuro::new(1.5, 0.02);
         let mut y = DVec3::ZERO;

@@ -183,9 +183,9 @@ impl Tracker {
             }
             None => self.step_decomposed(frame, transport),
         };
-        e.cameras = self.log.cameras.clone();
+        e.cameras = std::mem::take(&mut self.log.cameras);
         e.cameras.sort();
-        e.missing = self.log.missing.clone();
+        e.missing = std::mem::take(&mut self.log.missing);
         e
     }
 
@@ -222,11 +222,10 @@ impl Tracker {
         // move and the arms are scored again. An upper arm whose own outline is ambiguous
         // (against the torso) is placed by the whole arm, and an explorer pair can find an arm
         // anywhere at once.
-        let t_explore = *t;
         for side in Side::BOTH {
             let i = index(side);
             self.shoulders[i].propagate(&yaw_velocity, t);
-            self.elbows[i].explore_with(&t_explore);
+            self.elbows[i].explore_with(t);
         }
         push_hypotheses(&mut self.ellipsoids, &torso, &dims, &self.shoulders, &self.elbows);
         let round = transport.round(frame, ScoreMode::WholeBody, ARM_PARTS as u16, &self.ellipsoids);
@@ -276,8 +275,7 @@ impl Tracker {
             // The shoulder's estimate from the same arm hypotheses as the elbow's.
             if self.elbows[i].tracking() {
                 let (w, members) = self.elbows[i].last_weights();
-                let (w, members) = (w.to_vec(), members.to_vec());
-                self.shoulders[i].adopt_estimate(&w, &members);
+                self.shoulders[i].adopt_estimate(w, members);
             }
             self.shoulders[i].follow(self.elbows[i].origin());
             from += n;
@@ -361,19 +359,6 @@ impl Tracker {
             confidence: [c; 5],
             cameras: Vec::new(),
             missing: Vec::new(),
-        }
-    }
-
-    /// Starts every filter around a known pose (tests, and an evaluation that skips the
-    /// automatic initialisation on purpose).
-    pub fn seed(&mut self, pose: &UpperBodyPose) {
-        self.root.seed_estimate(Root { head_mm: pose.head_mm, yaw_rad: pose.torso_yaw_rad });
-        for side in Side::BOTH {
-            self.shoulders[index(side)].seed_estimate(pose.arm(side).shoulder);
-            self.elbows[index(side)].seed_estimate(pose.arm(side).elbow);
-        }
-        if let Some(w) = &mut self.whole {
-            w.seed_estimate(*pose);
         }
     }
 

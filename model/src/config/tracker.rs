@@ -220,8 +220,7 @@ fn default_seed() -> u64 {
 }
 
 fn default_deadline() -> u64 {
-    // A round of 500 arm hypotheses takes 20 to 60 ms per camera on a loaded 2-core machine
-    // (the demo); a shorter deadline leaves every camera out.
+    // With 25 ms the demo on a loaded 2-core machine left every camera out of every round.
     100
 }
 
