@@ -95,23 +95,25 @@ impl Transport for LocalAgents {
         let bytes =
             ScoreRequest::new(id, FrameSelector::Index(frame), mode, parts_per_particle, ellipsoids.to_vec()).encode();
         let muted = self.muted.clone();
-        let replies: Vec<(String, ScoreReply)> = std::thread::scope(|s| {
+        let replies: Vec<(String, std::thread::Result<ScoreReply>)> = std::thread::scope(|s| {
             let handles: Vec<_> = self
                 .cameras
                 .iter_mut()
                 .filter(|c| !muted.contains(&c.name))
                 .map(|c| {
                     let bytes = &bytes;
-                    s.spawn(move || (c.name.clone(), c.score(bytes)))
+                    (c.name.clone(), s.spawn(move || c.score(bytes)))
                 })
                 .collect();
-            handles.into_iter().filter_map(|h| h.join().ok()).collect()
+            handles.into_iter().map(|(name, h)| (name, h.join())).collect()
         });
         let mut round = Round::default();
         for (camera, reply) in replies {
-            match reply.result {
-                Ok(scores) => round.replies.push(CameraReply { camera, scores }),
-                Err(e) => round.missing.push((camera, e.to_string())),
+            match reply.map(|r| r.result) {
+                Ok(Ok(scores)) => round.replies.push(CameraReply { camera, scores }),
+                Ok(Err(e)) => round.missing.push((camera, e.to_string())),
+                // A bug, not bad input: said, not hidden in worse numbers.
+                Err(_) => round.missing.push((camera, "scoring panicked".into())),
             }
         }
         for m in &muted {

@@ -1,5 +1,7 @@
 //! Exact squared Euclidean distance transform (Felzenszwalb and Huttenlocher, 2012): per
 //! column, then per row, the lower envelope of parabolas. O(pixels); the caller owns all buffers.
+//! [`squared_distance`] is the unbounded reference; [`capped_squared_distance`], what the
+//! scoring maps use, is exact up to a cap and does its column pass as two scans over rows.
 
 /// Stands for "no feature pixel in this line yet".
 pub const FAR: u32 = u32::MAX / 4;
@@ -81,6 +83,47 @@ pub fn squared_distance(feature: &[u8], width: usize, out: &mut [u32], scratch: 
     }
 }
 
+/// Squared distance of every pixel to the nearest nonzero pixel of `feature`, into `out`:
+/// exact wherever the distance is at most `cap_px`, above `cap_px`² elsewhere. The column
+/// pass is a downward and an upward scan over whole rows (the vertical distance, capped at
+/// `cap_px + 1`), so memory is read in order; the row pass then only holds parabolas of
+/// columns within the cap vertically (a farther one adds more than the cap everywhere).
+pub fn capped_squared_distance(feature: &[u8], width: usize, cap_px: u16, out: &mut [u32], scratch: &mut DtScratch) {
+    let height = feature.len() / width;
+    let n = width * height;
+    if n == 0 {
+        return;
+    }
+    let (feature, out) = (&feature[..n], &mut out[..n]);
+    let far = u32::from(cap_px) + 1;
+    for (o, &f) in out[..width].iter_mut().zip(&feature[..width]) {
+        *o = if f != 0 { 0 } else { far };
+    }
+    for y in 1..height {
+        let (done, rest) = out.split_at_mut(y * width);
+        let above = &done[(y - 1) * width..];
+        let f_row = &feature[y * width..(y + 1) * width];
+        for ((o, &a), &f) in rest[..width].iter_mut().zip(above).zip(f_row) {
+            *o = if f != 0 { 0 } else { (a + 1).min(far) };
+        }
+    }
+    for y in (0..height - 1).rev() {
+        let (head, below) = out.split_at_mut((y + 1) * width);
+        for (o, &b) in head[y * width..].iter_mut().zip(&below[..width]) {
+            *o = (*o).min(b + 1);
+        }
+    }
+    scratch.f.resize(width, 0);
+    scratch.v.resize(width, 0);
+    scratch.z.resize(width + 1, 0.0);
+    for row in out.chunks_exact_mut(width) {
+        for (f, &g) in scratch.f.iter_mut().zip(row.iter()) {
+            *f = if g < far { g * g } else { FAR };
+        }
+        transform_1d(&scratch.f, row, &mut scratch.v, &mut scratch.z);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -112,6 +155,35 @@ mod tests {
             } else {
                 assert!(out.iter().all(|&d| d >= FAR));
             }
+        }
+    }
+
+    #[test]
+    fn capped_transform_is_exact_up_to_the_cap() {
+        let mut rng = ww_model::rng::Rng::new(31);
+        let (mut scratch, mut capped_scratch) = (DtScratch::default(), DtScratch::default());
+        for (w, h, density, cap) in [
+            (37usize, 23usize, 0.02, 4u16),
+            (64, 48, 0.01, 12),
+            (20, 30, 0.5, 1),
+            (50, 10, 0.003, 12),
+            (1, 9, 0.2, 3),
+            (9, 1, 0.2, 3),
+            (640, 48, 0.002, 16),
+        ] {
+            let feature: Vec<u8> = (0..w * h).map(|_| u8::from(rng.uniform() < density)).collect();
+            let (mut exact, mut capped) = (vec![0; w * h], vec![0; w * h]);
+            squared_distance(&feature, w, &mut exact, &mut scratch);
+            capped_squared_distance(&feature, w, cap, &mut capped, &mut capped_scratch);
+            let limit = u32::from(cap) * u32::from(cap);
+            for (i, (&e, &c)) in exact.iter().zip(&capped).enumerate() {
+                if e <= limit {
+                    assert_eq!(c, e, "{w}x{h} cap {cap}: pixel {i}");
+                } else {
+                    assert!(c > limit, "{w}x{h} cap {cap}: pixel {i} is {e} away, got {c}");
+                }
+            }
+            assert!(exact.iter().any(|&e| e > 0 && e <= limit), "{w}x{h}: some pixels near a feature");
         }
     }
 }

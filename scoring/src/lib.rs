@@ -10,6 +10,7 @@ pub mod dt;
 pub mod maps;
 pub mod reference;
 pub mod score;
+mod shared;
 #[cfg(test)]
 mod tests;
 

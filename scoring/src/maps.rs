@@ -6,7 +6,12 @@
 //! and the whole-body coverage count every nonzero pixel; the boundary match measures the
 //! distance to edge pixels only. Plugins that only output 0 and 255 have edges everywhere.
 
-use crate::dt::{DtScratch, squared_distance};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use crate::dt::{DtScratch, capped_squared_distance};
+
+/// Source of [`FeatureMaps::generation`]: every build of any maps gets a new one.
+static GENERATIONS: AtomicU64 = AtomicU64::new(1);
 
 /// The feature value of an edge pixel; other nonzero values are region without an edge.
 pub const EDGE: u8 = 255;
@@ -31,6 +36,7 @@ pub struct FeatureMaps {
     squared: Vec<u32>,
     scratch: DtScratch,
     lut: Vec<u16>,
+    generation: u64,
 }
 
 impl FeatureMaps {
@@ -52,7 +58,7 @@ impl FeatureMaps {
         self.edge.clear();
         self.edge.extend(feature[..n].iter().map(|&f| u8::from(f == EDGE)));
         self.squared.resize(n, 0);
-        squared_distance(&self.edge, width, &mut self.squared, &mut self.scratch);
+        capped_squared_distance(&self.edge, width, self.cap_px, &mut self.squared, &mut self.scratch);
         let cap = u32::from(self.cap_px);
         let lut_len = (cap * cap + 1) as usize;
         if self.lut.len() != lut_len {
@@ -80,6 +86,13 @@ impl FeatureMaps {
             total += acc[0];
         }
         self.feature_total = total;
+        self.generation = GENERATIONS.fetch_add(1, Ordering::Relaxed);
+    }
+
+    /// Which build these maps hold (0: never built): a scorer's counts of one build are not
+    /// reused for another.
+    pub fn generation(&self) -> u64 {
+        self.generation
     }
 
     #[inline]

@@ -10,28 +10,53 @@ use ww_model::quadric::{Conic, Ellipsoid, NEAR_PLANE_MM, Quadric};
 use ww_model::wire::{BodyCounts, PartCounts};
 
 use crate::maps::FeatureMaps;
+use crate::shared::SharedParts;
 
 /// A part's rows in the image: unclipped spans from `top`, empty rows as `(1, 0)`; the rows
 /// just outside the image come from the conic (a boundary pixel on the image's edge needs them).
 #[derive(Debug, Default, Clone)]
-struct PartSpans {
+pub(crate) struct PartSpans {
     /// The ellipsoid and image height these spans are of: a request repeats parts (every arm
     /// hypothesis carries the same head and shoulders), and their spans are kept.
-    source: Option<(Ellipsoid, i32)>,
+    pub(crate) source: Option<(Ellipsoid, i32)>,
     top: i32,
     spans: Vec<(i32, i32)>,
-    depth: f64,
+    pub(crate) depth: f64,
     conic: Option<Conic>,
     height: i32,
 }
 
 impl PartSpans {
-    fn at(&self, row: i32) -> Option<(i32, i32)> {
+    pub(crate) fn at(&self, row: i32) -> Option<(i32, i32)> {
         if row < 0 || row >= self.height {
             return self.conic.as_ref().and_then(|c| c.row_span_fast(row)).map(|s| (s.first_col, s.last_col));
         }
         let i = row - self.top;
         if i < 0 { None } else { self.spans.get(i as usize).copied().filter(|s| s.0 <= s.1) }
+    }
+
+    /// Whether any image row holds some of it.
+    pub(crate) fn projected(&self) -> bool {
+        !self.spans.is_empty()
+    }
+
+    /// The image rows it spans, clipped to the image.
+    pub(crate) fn rows(&self) -> std::ops::Range<i32> {
+        self.top.max(0)..(self.top + self.spans.len() as i32).min(self.height)
+    }
+
+    /// Its inside pixels and inside feature pixels (clipped to the image).
+    pub(crate) fn inside(&self, maps: &FeatureMaps) -> PartCounts {
+        let w = maps.width() as i32;
+        let mut out = PartCounts { projected: self.projected(), ..PartCounts::default() };
+        for (row, &(a, b)) in (self.top..).zip(&self.spans) {
+            let (x0, x1) = (a.max(0), b.min(w - 1));
+            if x0 <= x1 {
+                out.inside += (x1 - x0 + 1) as u32;
+                out.inside_feature += maps.row_count(row as usize, x0 as usize, x1 as usize);
+            }
+        }
+        out
     }
 }
 
@@ -42,12 +67,13 @@ pub struct Scorer {
     world_from_camera_t: DMat4,
     k_inverse: DMat3,
     parts: Vec<PartSpans>,
+    shared: SharedParts,
     runs: Vec<(i32, i32)>,
     scratch: Vec<(i32, i32)>,
 }
 
 /// `a \ b` for inclusive integer intervals, pushed into `out` (up to two pieces).
-fn subtract(a: (i32, i32), b: Option<(i32, i32)>, out: &mut Vec<(i32, i32)>) {
+pub(crate) fn subtract(a: (i32, i32), b: Option<(i32, i32)>, out: &mut Vec<(i32, i32)>) {
     match b {
         None => out.push(a),
         Some((b0, b1)) => {
@@ -66,7 +92,7 @@ fn subtract(a: (i32, i32), b: Option<(i32, i32)>, out: &mut Vec<(i32, i32)>) {
 }
 
 /// Sorts and merges overlapping or touching intervals in place.
-fn merge(runs: &mut Vec<(i32, i32)>) {
+pub(crate) fn merge(runs: &mut Vec<(i32, i32)>) {
     runs.sort_unstable();
     let mut w = 0;
     for r in 0..runs.len() {
@@ -89,6 +115,7 @@ impl Scorer {
             world_from_camera_t: camera_from_world.inverse().transpose(),
             k_inverse: view.k_inverse(),
             parts: Vec::new(),
+            shared: SharedParts::default(),
             runs: Vec::new(),
             scratch: Vec::new(),
         }
@@ -140,61 +167,59 @@ impl Scorer {
     ) -> BodyCounts {
         let (w, h) = (maps.width() as i32, maps.height() as i32);
         self.parts.resize_with(parts.len(), PartSpans::default);
-        // First every part's spans (kept from the last particle when the part is the same),
-        // inside counts and depth; then the boundaries.
+        // First every part's spans (kept from the last particle when the part is the same);
+        // `kept` counts the leading parts the last particle had too.
+        let mut kept = 0;
         for (i, e) in parts.iter().enumerate() {
-            let p = &mut self.parts[i];
-            if p.source != Some((*e, h)) {
-                let conic = self.conic(e);
-                let depth = self.depth(e);
-                let p = &mut self.parts[i];
-                p.source = Some((*e, h));
-                p.spans.clear();
-                p.top = 0;
-                p.depth = f64::INFINITY;
-                p.conic = conic;
-                p.height = h;
-                if let Some(conic) = conic {
-                    p.depth = depth;
-                    let mut first_row = None;
-                    for span in conic.row_spans_fast(h as u32) {
-                        let top = *first_row.get_or_insert(span.row);
-                        while p.spans.len() < (span.row - top) as usize {
-                            p.spans.push((1, 0));
-                        }
-                        p.spans.push((span.first_col, span.last_col));
-                    }
-                    p.top = first_row.unwrap_or(0);
-                }
+            if self.parts[i].source == Some((*e, h)) {
+                kept += usize::from(kept == i);
+                continue;
             }
-            let p = &self.parts[i];
-            out[i] = PartCounts { projected: !p.spans.is_empty(), ..PartCounts::default() };
-            for (row, &(a, b)) in (p.top..).zip(&p.spans) {
-                let (x0, x1) = (a.max(0), b.min(w - 1));
-                if x0 <= x1 {
-                    out[i].inside += (x1 - x0 + 1) as u32;
-                    out[i].inside_feature += maps.row_count(row as usize, x0 as usize, x1 as usize);
+            let conic = self.conic(e);
+            let depth = self.depth(e);
+            let p = &mut self.parts[i];
+            p.source = Some((*e, h));
+            p.spans.clear();
+            p.top = 0;
+            p.depth = f64::INFINITY;
+            p.conic = conic;
+            p.height = h;
+            if let Some(conic) = conic {
+                p.depth = depth;
+                let mut first_row = None;
+                for span in conic.row_spans_fast(h as u32) {
+                    let top = *first_row.get_or_insert(span.row);
+                    while p.spans.len() < (span.row - top) as usize {
+                        p.spans.push((1, 0));
+                    }
+                    p.spans.push((span.first_col, span.last_col));
                 }
+                p.top = first_row.unwrap_or(0);
             }
         }
-        for (i, counts) in out.iter_mut().enumerate().take(parts.len()) {
+        // With occlusion, shared leading parts (an arm hypothesis's head and shoulders) are
+        // counted once per frame and corrected only where the other parts reach.
+        let shared =
+            if occlusion { self.shared.prepare(&self.parts, kept, maps, &mut self.runs, &mut self.scratch) } else { 0 };
+        if shared > 0 {
+            out[..shared].copy_from_slice(self.shared.counts());
+        }
+        for (i, counts) in out.iter_mut().enumerate().take(parts.len()).skip(shared) {
+            let part = &self.parts[i];
+            *counts = part.inside(maps);
             if !counts.projected {
                 continue;
             }
-            let (top, n) = (self.parts[i].top, self.parts[i].spans.len() as i32);
-            for y in top.max(0)..(top + n).min(h) {
-                let Some((a, b)) = self.parts[i].at(y) else { continue };
-                let (above, below) = (self.parts[i].at(y - 1), self.parts[i].at(y + 1));
+            for y in part.rows() {
+                let Some((a, b)) = part.at(y) else { continue };
                 if occlusion {
-                    self.occluded_boundary(i, y, (a, b), above, below, maps, counts);
+                    occluded_runs(&self.parts, i, y, self.parts.len(), &mut self.runs, &mut self.scratch);
+                    for &(r0, r1) in &self.runs {
+                        add_run(maps, y, r0, r1, w, counts);
+                    }
                     continue;
                 }
-                // Boundary: the span's ends, and what the rows above and below do not cover.
-                // Those pieces start at `a` or end at `b`, so they merge into [a, l] and [r, b].
-                let (ua, ub) = above.unwrap_or((i32::MAX, i32::MIN));
-                let (da, db) = below.unwrap_or((i32::MAX, i32::MIN));
-                let l = a.max(b.min(ua.max(da).saturating_sub(1)));
-                let r = b.min(a.max(ub.min(db).saturating_add(1)));
+                let (l, r) = boundary_ends((a, b), part.at(y - 1), part.at(y + 1));
                 if r <= l + 1 {
                     add_run(maps, y, a, b, w, counts);
                 } else {
@@ -203,78 +228,110 @@ impl Scorer {
                 }
             }
         }
-        if occlusion { self.union(maps) } else { BodyCounts::default() }
-    }
-
-    /// Whole-body mode: the boundary runs of part `i` on row `y`, less the pixels inside nearer
-    /// parts.
-    #[allow(clippy::too_many_arguments)]
-    fn occluded_boundary(
-        &mut self,
-        i: usize,
-        y: i32,
-        (a, b): (i32, i32),
-        above: Option<(i32, i32)>,
-        below: Option<(i32, i32)>,
-        maps: &FeatureMaps,
-        counts: &mut PartCounts,
-    ) {
-        self.runs.clear();
-        self.runs.push((a, a));
-        self.runs.push((b, b));
-        subtract((a, b), above, &mut self.runs);
-        subtract((a, b), below, &mut self.runs);
-        merge(&mut self.runs);
-        let depth = self.parts[i].depth;
-        for (j, other) in self.parts.iter().enumerate() {
-            if j == i || other.depth >= depth {
-                continue;
-            }
-            let Some(cover) = other.at(y) else { continue };
-            self.scratch.clear();
-            for &r in &self.runs {
-                subtract(r, Some(cover), &mut self.scratch);
-            }
-            std::mem::swap(&mut self.runs, &mut self.scratch);
+        if !occlusion {
+            return BodyCounts::default();
         }
-        for &(r0, r1) in &self.runs {
-            add_run(maps, y, r0, r1, maps.width() as i32, counts);
+        if shared > 0 {
+            self.shared.occlude(&self.parts, maps, out, &mut self.runs, &mut self.scratch);
+            return self.shared.union_with(&self.parts, maps, &mut self.runs);
         }
+        self.union(maps)
     }
 
     /// Pixels and feature pixels inside the union of the stored parts.
     fn union(&mut self, maps: &FeatureMaps) -> BodyCounts {
-        let (w, h) = (maps.width() as i32, maps.height() as i32);
-        let live = || self.parts.iter().filter(|p| !p.spans.is_empty());
-        let (Some(top), Some(bottom)) =
-            (live().map(|p| p.top).min(), live().map(|p| p.top + p.spans.len() as i32).max())
-        else {
-            return BodyCounts::default();
-        };
         let mut body = BodyCounts::default();
-        for y in top.max(0)..bottom.min(h) {
-            self.runs.clear();
-            for p in &self.parts {
-                if let Some((a, b)) = p.at(y) {
-                    let (a, b) = (a.max(0), b.min(w - 1));
-                    if a <= b {
-                        self.runs.push((a, b));
-                    }
-                }
-            }
-            merge(&mut self.runs);
-            for &(a, b) in &self.runs {
-                body.union_inside += (b - a + 1) as u32;
-                body.union_feature += maps.row_count(y as usize, a as usize, b as usize);
-            }
+        for y in live_rows(&self.parts, maps.height() as i32) {
+            row_union(&self.parts, y, maps.width() as i32, &mut self.runs);
+            add_union(maps, y, &self.runs, &mut body);
         }
         body
     }
 }
 
+/// The image rows some of `parts` cover.
+pub(crate) fn live_rows(parts: &[PartSpans], height: i32) -> std::ops::Range<i32> {
+    let live = || parts.iter().filter(|p| p.projected());
+    let top = live().map(|p| p.top).min().unwrap_or(0);
+    let bottom = live().map(|p| p.top + p.spans.len() as i32).max().unwrap_or(0);
+    top.max(0)..bottom.min(height)
+}
+
+/// The union of `parts` on image row `y`, clipped to the image, as sorted disjoint runs.
+pub(crate) fn row_union(parts: &[PartSpans], y: i32, width: i32, runs: &mut Vec<(i32, i32)>) {
+    runs.clear();
+    for p in parts {
+        if let Some((a, b)) = p.at(y) {
+            let (a, b) = (a.max(0), b.min(width - 1));
+            if a <= b {
+                runs.push((a, b));
+            }
+        }
+    }
+    merge(runs);
+}
+
+/// Adds the pixels and feature pixels of disjoint in-image `runs` of row `y` to `body`.
+pub(crate) fn add_union(maps: &FeatureMaps, y: i32, runs: &[(i32, i32)], body: &mut BodyCounts) {
+    for &(a, b) in runs {
+        body.union_inside += (b - a + 1) as u32;
+        body.union_feature += maps.row_count(y as usize, a as usize, b as usize);
+    }
+}
+
+/// The boundary runs of `parts[i]` on row `y` (its span's ends and what the rows above and
+/// below do not cover), less the pixels inside nearer parts among `parts[..occluders]`, into
+/// `runs` (empty when the part has no span there).
+pub(crate) fn occluded_runs(
+    parts: &[PartSpans],
+    i: usize,
+    y: i32,
+    occluders: usize,
+    runs: &mut Vec<(i32, i32)>,
+    scratch: &mut Vec<(i32, i32)>,
+) {
+    runs.clear();
+    let Some((a, b)) = parts[i].at(y) else { return };
+    let (l, r) = boundary_ends((a, b), parts[i].at(y - 1), parts[i].at(y + 1));
+    if r <= l + 1 {
+        runs.push((a, b));
+    } else {
+        runs.push((a, l));
+        runs.push((r, b));
+    }
+    let depth = parts[i].depth;
+    for (j, other) in parts[..occluders].iter().enumerate() {
+        if j == i || other.depth >= depth {
+            continue;
+        }
+        if let Some(cover) = other.at(y) {
+            subtract_from_all(runs, cover, scratch);
+        }
+    }
+}
+
+/// The boundary of span `(a, b)` between the spans `above` and `below` as `[a, l]` and
+/// `[r, b]` (one run `[a, b]` when `r <= l + 1`): the span's ends and what the rows above and
+/// below do not cover, pieces that start at `a` or end at `b`.
+#[inline]
+fn boundary_ends((a, b): (i32, i32), above: Option<(i32, i32)>, below: Option<(i32, i32)>) -> (i32, i32) {
+    let (ua, ub) = above.unwrap_or((i32::MAX, i32::MIN));
+    let (da, db) = below.unwrap_or((i32::MAX, i32::MIN));
+    (a.max(b.min(ua.max(da).saturating_sub(1))), b.min(a.max(ub.min(db).saturating_add(1))))
+}
+
+/// `runs` less `cover`, in place.
+pub(crate) fn subtract_from_all(runs: &mut Vec<(i32, i32)>, cover: (i32, i32), scratch: &mut Vec<(i32, i32)>) {
+    scratch.clear();
+    for &r in runs.iter() {
+        subtract(r, Some(cover), scratch);
+    }
+    std::mem::swap(runs, scratch);
+}
+
 /// Counts the boundary run `x0..=x1` of row `y` (clipped to the image).
 #[inline]
-fn add_run(maps: &FeatureMaps, y: i32, x0: i32, x1: i32, w: i32, counts: &mut PartCounts) {
+pub(crate) fn add_run(maps: &FeatureMaps, y: i32, x0: i32, x1: i32, w: i32, counts: &mut PartCounts) {
     let (x0, x1) = (x0.max(0), x1.min(w - 1));
     if x0 > x1 {
         return;

@@ -159,8 +159,9 @@ fn parts_behind_the_camera_do_not_project() {
 
 #[test]
 fn parts_repeated_across_particles_and_frames_score_as_if_new() {
-    // Arm hypotheses share the head and shoulders; the scorer keeps their spans, and must still
-    // count them against the current maps and with the current particle's other parts.
+    // Arm hypotheses share the head and shoulders; the scorer keeps their spans and their counts
+    // with occlusion, and must still count them against the current maps and with the current
+    // particle's other parts (nearer or farther, overlapping or not).
     let mut rng = Rng::new(9);
     for view in views() {
         let (w, h) = (view.width_px as usize, view.height_px as usize);
@@ -175,8 +176,15 @@ fn parts_repeated_across_particles_and_frames_score_as_if_new() {
             .collect();
         for frame in 0..3 {
             maps.build(&feature_image(&mut rng, w, h), w);
-            for _ in 0..5 {
+            for k in 0..30 {
                 let mut parts = shared.clone();
+                // Now and then only the first part is shared, or none is.
+                if k % 7 == 3 {
+                    parts[1].centre_mm.x += 40.0;
+                }
+                if k % 11 == 5 {
+                    parts[0].centre_mm.y -= 30.0;
+                }
                 parts.extend((0..2).map(|_| Ellipsoid {
                     centre_mm: centre + DVec3::new(rng.normal(), rng.normal(), rng.normal()) * 150.0,
                     ..random_part(&mut rng)
@@ -187,6 +195,11 @@ fn parts_repeated_across_particles_and_frames_score_as_if_new() {
                 assert_eq!(fast, slow, "{} frame {frame}", view.name);
                 assert_eq!(fast_body, slow_body, "{} frame {frame}", view.name);
             }
+            // A root round (no occlusion, two parts) between arm rounds, as the tracker sends.
+            let (mut fast, mut slow) = ([PartCounts::default(); 2], [PartCounts::default(); 2]);
+            scorer.score_particle(&maps, &shared, false, &mut fast);
+            reference::score_particle(&scorer, &maps, &shared, false, &mut slow);
+            assert_eq!(fast, slow, "{} frame {frame}, parts mode", view.name);
         }
     }
 }

@@ -50,6 +50,10 @@ pub struct PublishOptions {
     pub empty_frames: u64,
     /// Lockstep: how long to wait for the consumers per frame.
     pub ack_timeout: Duration,
+    /// Lockstep: frames published ahead of the consumers (1: each frame waits for the last to
+    /// be processed; 2: the booth renders and the agents prepare the next frame while the
+    /// tracker works on this one).
+    pub in_flight: u64,
     /// Print a progress line every second to stderr.
     pub progress: bool,
     /// Before the first frame, wait (up to `ack_timeout` times 10) for this many camera agents.
@@ -69,6 +73,7 @@ impl Default for PublishOptions {
             progress: true,
             wait_agents: 0,
             wait_tracker: false,
+            in_flight: 1,
         }
     }
 }
@@ -225,8 +230,12 @@ pub fn publish(
             Pacing::Lockstep => {
                 let (lock, cvar) = &*acks;
                 let guard = lock.lock().unwrap_or_else(|e| e.into_inner());
+                // Frame seq + 1 may go out once frame seq + 1 - in_flight is processed.
+                let due = (seq + 1).checked_sub(opts.in_flight.max(1));
                 let (guard, timeout) = cvar
-                    .wait_timeout_while(guard, opts.ack_timeout, |a| !a.done(seq) && !stop.load(Ordering::Relaxed))
+                    .wait_timeout_while(guard, opts.ack_timeout, |a| {
+                        due.is_some_and(|k| !a.done(k)) && !stop.load(Ordering::Relaxed)
+                    })
                     .unwrap_or_else(|e| e.into_inner());
                 drop(guard);
                 if timeout.timed_out() {

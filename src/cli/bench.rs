@@ -26,6 +26,20 @@ pub enum BenchCommand {
         #[command(flatten)]
         booth: BoothArg,
     },
+    /// The whole booth end to end (router, booth, three agents, tracker as processes, as
+    /// `ww demo`) at several particle counts: fps, and latency from frame capture to
+    /// `ww/hands` arriving at an app.
+    Pipeline {
+        /// Particles per part, one run each.
+        #[arg(long, value_delimiter = ',', default_value = "250,500,1000,2000")]
+        particles: Vec<usize>,
+        /// Seconds each run lasts (the empty booth first; fps and latency count from the first
+        /// tracked frame).
+        #[arg(long, default_value_t = 20.0)]
+        seconds: f64,
+        #[command(flatten)]
+        booth_run: super::demo::BoothRunArgs,
+    },
 }
 
 impl BenchCommand {
@@ -47,11 +61,70 @@ impl BenchCommand {
                     r.ratio(),
                     r.identical
                 );
+                println!(
+                    "arm hypotheses (head and shoulders shared, occlusion): fast {:.2} us, reference {:.2} us a hypothesis, ratio {:.1}x",
+                    r.arm_fast_us,
+                    r.arm_reference_us,
+                    r.arm_ratio()
+                );
+                println!(
+                    "distance transform of a frame's edges: unbounded {:.2} ms, capped {:.2} ms, ratio {:.1}x",
+                    r.dt_exact_ms,
+                    r.dt_capped_ms,
+                    r.dt_exact_ms / r.dt_capped_ms
+                );
+                let [remap, plugin, maps] = r.frame_ms;
+                println!(
+                    "a frame in the agent: undistortion {remap:.2} ms, motion-edge plugin {plugin:.2} ms, scoring maps {maps:.2} ms"
+                );
                 if !r.identical {
                     anyhow::bail!("the fast scorer and the reference disagree");
                 }
             }
+            BenchCommand::Pipeline { particles, seconds, booth_run } => pipeline(&particles, seconds, &booth_run)?,
         }
         Ok(ExitCode::SUCCESS)
     }
+}
+
+/// `ww bench pipeline`: one booth run a particle count, then the table.
+fn pipeline(particles: &[usize], seconds: f64, booth_run: &super::demo::BoothRunArgs) -> anyhow::Result<()> {
+    use super::demo::percentile;
+    let stop = ww_net::stop_on_signal();
+    let mut rows = Vec::new();
+    for &n in particles {
+        eprintln!("bench pipeline: {n} particles a part, {seconds:.0} s");
+        let (watch, _) = booth_run.run(Some(n), Some(seconds), &stop, |w, t_s| {
+            if (t_s as u64).is_multiple_of(5) {
+                eprintln!("  {t_s:3.0} s: {} frames with truth", w.tracking.1);
+            }
+        })?;
+        if stop.load(std::sync::atomic::Ordering::Relaxed) {
+            anyhow::bail!("stopped");
+        }
+        // fps over the frames since the first tracked one (not the start-up or the empty booth).
+        let tracked_s = watch.first_hands.map_or(0.0, |t| t.elapsed().as_secs_f64());
+        let fps = watch.tracking.1.saturating_sub(1) as f64 / tracked_s.max(1e-9);
+        let lat = &watch.arrival_ms;
+        let err = ww_eval::metrics::Distribution::of(&watch.errors_cm);
+        rows.push((
+            n,
+            watch.tracking.1,
+            fps,
+            percentile(lat, 0.5),
+            percentile(lat, 0.9),
+            percentile(lat, 0.99),
+            err.mean,
+        ));
+    }
+    let pacing = if booth_run.realtime() { "real time (frames skipped when behind)" } else { "lockstep (every frame)" };
+    println!("pipeline end to end, {pacing}, {seconds:.0} s a run; latency: frame capture to ww/hands at an app");
+    println!("  particles  frames     fps   p50 ms   p90 ms   p99 ms   hand error cm");
+    for (n, frames, fps, p50, p90, p99, err) in rows {
+        println!("  {n:9}  {frames:6}  {fps:6.1}  {p50:7.0}  {p90:7.0}  {p99:7.0}  {err:14.2}");
+    }
+    println!(
+        "targets (DESIGN.md section 11): 30 fps at 1000 particles a part; the demo 25 fps at 500, p99 under 50 ms"
+    );
+    Ok(())
 }

@@ -21,20 +21,27 @@ use super::args::BoothArg;
 /// Demo arguments.
 #[derive(Debug, clap::Args)]
 pub struct DemoArgs {
-    /// Scenario: any scenario file, or a shipped name such as gestures.
-    #[arg(long, default_value = "gestures", value_parser = super::args::scenario)]
-    scenario: PathBuf,
     /// Stop after this many seconds (the scenario repeats); default: one pass of the scenario.
     #[arg(long)]
     seconds: Option<f64>,
+    /// Particles per body part instead of the booth's.
+    #[arg(long)]
+    particles: Option<usize>,
+    #[command(flatten)]
+    booth_run: BoothRunArgs,
+}
+
+/// How the booth runs on this machine: shared by `ww demo` and `ww bench pipeline`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct BoothRunArgs {
+    /// Scenario: any scenario file, or a shipped name such as gestures.
+    #[arg(long, default_value = "gestures", value_parser = super::args::scenario)]
+    scenario: PathBuf,
     /// Pace the booth at the scenario's frame rate and skip the frames the machine cannot keep
     /// up with (default: each frame waits until the tracker has published the last, so every
     /// frame is tracked, slower than real time on a small machine).
     #[arg(long)]
     realtime: bool,
-    /// Particles per body part instead of the booth's.
-    #[arg(long)]
-    particles: Option<usize>,
     /// The router's port on 127.0.0.1.
     #[arg(long, default_value_t = 7447)]
     port: u16,
@@ -44,6 +51,11 @@ pub struct DemoArgs {
     /// The router's websocket (remote-api) address.
     #[arg(long, value_name = "ADDR", default_value = "127.0.0.1:10000")]
     websocket: String,
+    /// Lockstep: frames the booth publishes ahead of the tracker (1: one at a time, the lowest
+    /// latency; 2: the booth and the agents prepare the next frame while the tracker works,
+    /// more frames a second, each waiting longer).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=8))]
+    in_flight: u64,
     /// Show every child's log lines.
     #[arg(long)]
     verbose: bool,
@@ -146,11 +158,16 @@ type LastHands = (u64, [[f64; 3]; 2], Option<[f64; 2]>);
 
 /// What the demo has seen.
 #[derive(Default)]
-struct Watch {
+pub(crate) struct Watch {
     truth: BTreeMap<u64, [[f64; 3]; 2]>,
-    errors_cm: Vec<f64>,
-    tracking: (usize, usize),
+    pub(crate) errors_cm: Vec<f64>,
+    /// Frames with truth tracked, and all frames with truth.
+    pub(crate) tracking: (usize, usize),
     latency_ms: Vec<f64>,
+    /// Capture to arrival of `ww/hands` here, per message, ms.
+    pub(crate) arrival_ms: Vec<f64>,
+    /// When the first `ww/hands` with truth arrived.
+    pub(crate) first_hands: Option<Instant>,
     last_status: Option<Value>,
     last_hands: Option<LastHands>,
 }
@@ -171,8 +188,12 @@ impl Watch {
         else {
             return;
         };
+        if let Some(capture_us) = v["capture_time_us"].as_u64() {
+            self.arrival_ms.push(ww_model::wire::now_us().saturating_sub(capture_us) as f64 / 1000.0);
+        }
         let err = self.truth.get(&f).map(|t| [dist_cm(l, t[0]), dist_cm(r, t[1])]);
         if let Some(e) = err {
+            self.first_hands.get_or_insert_with(Instant::now);
             self.errors_cm.extend(e);
             self.tracking.1 += 1;
             if v["tracking"].as_bool() == Some(true) {
@@ -214,11 +235,35 @@ impl Watch {
 
 impl DemoArgs {
     pub fn run(self) -> anyhow::Result<ExitCode> {
+        let stop = ww_net::stop_on_signal();
+        let (watch, elapsed) = self.booth_run.run(self.particles, self.seconds, &stop, |watch, t_s| {
+            println!("{}", watch.line(t_s));
+        })?;
+        println!("{}", summary(&watch, elapsed));
+        Ok(ExitCode::SUCCESS)
+    }
+}
+
+impl BoothRunArgs {
+    /// Whether the booth is paced in real time.
+    pub(crate) fn realtime(&self) -> bool {
+        self.realtime
+    }
+
+    /// Runs the booth with `particles` a part (default: the booth's) for `seconds` (default:
+    /// one pass of the scenario) or until `stop`, calling `each_second` with what was seen so
+    /// far; returns it and the seconds the booth ran.
+    pub(crate) fn run(
+        &self,
+        particles: Option<usize>,
+        seconds: Option<f64>,
+        stop: &std::sync::atomic::AtomicBool,
+        mut each_second: impl FnMut(&Watch, f64),
+    ) -> anyhow::Result<(Watch, f64)> {
         let booth_file = self.booth.booth.to_string_lossy().into_owned();
         let booth = self.booth.load()?;
         let scenario = self.scenario.to_string_lossy().into_owned();
         let endpoint = format!("tcp/127.0.0.1:{}", self.port);
-        let stop = ww_net::stop_on_signal();
         let v = self.verbose;
         let mut nodes = Nodes::default();
         let ready = Duration::from_secs(60);
@@ -241,7 +286,7 @@ impl DemoArgs {
             nodes.0.push(agent);
         }
         eprintln!("demo: {} camera agents ready ({})", cameras.len(), cameras.join(", "));
-        let particles = self.particles.map(|n| n.to_string());
+        let particles = particles.map(|n| n.to_string());
         let mut args = vec!["tracker"];
         args.extend(common);
         if let Some(p) = &particles {
@@ -270,8 +315,12 @@ impl DemoArgs {
             wait.as_str(),
             "--wait-tracker",
         ];
+        let in_flight = self.in_flight.to_string();
+        if !self.realtime {
+            args.extend(["--in-flight", in_flight.as_str()]);
+        }
         args.extend(common);
-        if self.seconds.is_some() {
+        if seconds.is_some() {
             args.push("--repeat");
         }
         let sim = Node::spawn("sim", &args, v)?;
@@ -283,7 +332,7 @@ impl DemoArgs {
         let mut next_line = start + Duration::from_secs(1);
         let json = |s: zenoh::sample::Sample| serde_json::from_slice::<Value>(&s.payload().to_bytes()).ok();
         while !stop.load(Ordering::Relaxed) {
-            if self.seconds.is_some_and(|s| start.elapsed().as_secs_f64() >= s) {
+            if seconds.is_some_and(|s| start.elapsed().as_secs_f64() >= s) {
                 break;
             }
             if let Some(n) = nodes.0.iter_mut().find_map(|n| n.exited().then_some(&n.name)) {
@@ -315,22 +364,19 @@ impl DemoArgs {
                 }
             }
             if Instant::now() >= next_line {
-                println!("{}", watch.line(start.elapsed().as_secs_f64()));
+                each_second(&watch, start.elapsed().as_secs_f64());
                 next_line += Duration::from_secs(1);
             }
         }
         let elapsed = start.elapsed().as_secs_f64();
         drop(nodes);
-        println!("{}", summary(&watch, elapsed));
-        Ok(ExitCode::SUCCESS)
+        Ok((watch, elapsed))
     }
 }
 
 fn summary(w: &Watch, elapsed_s: f64) -> String {
     let d = ww_eval::metrics::Distribution::of(&w.errors_cm);
-    let mut lat = w.latency_ms.clone();
-    lat.sort_by(f64::total_cmp);
-    let at = |q: f64| lat.get(((lat.len() as f64 - 1.0) * q).round() as usize).copied().unwrap_or(0.0);
+    let at = |q: f64| percentile(&w.latency_ms, q);
     let frames = w.tracking.1;
     format!(
         "\nsummary: {frames} frames with truth in {elapsed_s:.0} s ({:.1} fps)\n  hand error, cm   mean {:.2}  std {:.2}  <5cm {:.1}%  <10cm {:.1}%  <20cm {:.1}%\n  tracking          {:.1}% of frames\n  latency, ms       p50 {:.0}  p99 {:.0} (capture to ww/hands)",
@@ -344,4 +390,11 @@ fn summary(w: &Watch, elapsed_s: f64) -> String {
         at(0.5),
         at(0.99),
     )
+}
+
+/// The `q` quantile (0 to 1) of `samples`, nearest rank; 0 when empty.
+pub(crate) fn percentile(samples: &[f64], q: f64) -> f64 {
+    let mut v = samples.to_vec();
+    v.sort_by(f64::total_cmp);
+    v.get(((v.len() as f64 - 1.0) * q).round() as usize).copied().unwrap_or(0.0)
 }

@@ -73,6 +73,10 @@ pub enum SimCommand {
         /// Lockstep: longest wait for the consumers per frame, ms.
         #[arg(long, default_value_t = 2000)]
         ack_timeout_ms: u64,
+        /// Lockstep: frames published ahead of the consumers (2 lets the booth and the agents
+        /// work on the next frame while the tracker works on this one).
+        #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=8))]
+        in_flight: u64,
         #[command(flatten)]
         booth: BoothArg,
         #[command(flatten)]
@@ -141,6 +145,7 @@ impl SimCommand {
                 wait_agents,
                 wait_tracker,
                 ack_timeout_ms,
+                in_flight,
                 booth,
                 zenoh,
             } => {
@@ -158,6 +163,7 @@ impl SimCommand {
                     progress: true,
                     wait_agents,
                     wait_tracker,
+                    in_flight,
                 };
                 let stop = ww_net::stop_on_signal();
                 eprintln!(

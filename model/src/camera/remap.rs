@@ -90,6 +90,16 @@ impl RemapTable {
         if dst.len() != expected_dst {
             return Err(RemapError::DestinationSize { got: dst.len(), expected: expected_dst });
         }
+        match channels {
+            1 => self.remap_fixed::<1>(src, dst),
+            3 => self.remap_fixed::<3>(src, dst),
+            _ => self.remap_reference(src, channels, dst),
+        }
+        Ok(())
+    }
+
+    /// The per-channel definition (any channel count): four taps, 8-bit weights, rounded.
+    pub(crate) fn remap_reference(&self, src: &[u8], channels: usize, dst: &mut [u8]) {
         let stride = self.src_width as usize * channels;
         for (tap, out) in self.taps.iter().zip(dst.chunks_exact_mut(channels)) {
             if tap.src_index == OUTSIDE {
@@ -97,21 +107,51 @@ impl RemapTable {
                 continue;
             }
             let base = tap.src_index as usize * channels;
-            let (wx, wy) = (u32::from(tap.wx), u32::from(tap.wy));
-            let w00 = (256 - wx) * (256 - wy);
-            let w10 = wx * (256 - wy);
-            let w01 = (256 - wx) * wy;
-            let w11 = wx * wy;
+            let [w00, w10, w01, w11] = tap.weights();
             for (c, o) in out.iter_mut().enumerate() {
                 let p00 = u32::from(src[base + c]);
                 let p10 = u32::from(src[base + channels + c]);
                 let p01 = u32::from(src[base + stride + c]);
                 let p11 = u32::from(src[base + stride + channels + c]);
-                let v = (w00 * p00 + w10 * p10 + w01 * p01 + w11 * p11 + 32768) >> 16;
-                *o = v as u8;
+                *o = ((w00 * p00 + w10 * p10 + w01 * p01 + w11 * p11 + 32768) >> 16) as u8;
             }
         }
-        Ok(())
+    }
+
+    /// The same for `C` channels known at compile time: one bounds check per source row pair
+    /// instead of one per tap and channel, and the channel loop unrolled: the agent undistorts
+    /// every frame (`ww bench scoring` times it; `remap_fixed_equals_the_reference` checks it).
+    fn remap_fixed<const C: usize>(&self, src: &[u8], dst: &mut [u8]) {
+        let stride = self.src_width as usize * C;
+        for (tap, out) in self.taps.iter().zip(dst.chunks_exact_mut(C)) {
+            let base = tap.src_index as usize * C;
+            // Taps keep their 2x2 neighbourhood inside the frame (`tap_for`), so only an
+            // outside tap misses here.
+            let (Some(top), Some(bottom)) =
+                (src.get(base..base + 2 * C), src.get(base + stride..base + stride + 2 * C))
+            else {
+                out.fill(0);
+                continue;
+            };
+            let [w00, w10, w01, w11] = tap.weights();
+            for c in 0..C {
+                let v = w00 * u32::from(top[c])
+                    + w10 * u32::from(top[C + c])
+                    + w01 * u32::from(bottom[c])
+                    + w11 * u32::from(bottom[C + c]);
+                out[c] = ((v + 32768) >> 16) as u8;
+            }
+        }
+    }
+}
+
+impl Tap {
+    /// Bilinear weights of the four source pixels (top left, top right, bottom left, bottom
+    /// right), summing to 65536.
+    #[inline]
+    fn weights(&self) -> [u32; 4] {
+        let (wx, wy) = (u32::from(self.wx), u32::from(self.wy));
+        [(256 - wx) * (256 - wy), wx * (256 - wy), (256 - wx) * wy, wx * wy]
     }
 }
 

@@ -279,3 +279,20 @@ fn remap_checks_buffer_sizes_and_zeroes_uncovered_pixels() {
     assert!(matches!(table.remap(&src, 3, &mut dst[1..]), Err(RemapError::DestinationSize { .. })));
     assert!(matches!(table.remap(&src, 5, &mut dst), Err(RemapError::Channels { channels: 5 })));
 }
+
+#[test]
+fn remap_fixed_equals_the_reference() {
+    // A view larger than the camera's, so some pixels have no source.
+    let cam = ceiling();
+    let view = PinholeCamera::of(&cam, UndistortedView { width_px: 700, height_px: 500, focal_scale: 0.8 });
+    let table = RemapTable::new(&cam, &view);
+    assert!(!table.is_covered(0) && table.is_covered(250 * 700 + 350));
+    let mut rng = crate::rng::Rng::new(4);
+    for channels in [1usize, 3] {
+        let src: Vec<u8> = (0..640 * 480 * channels).map(|_| rng.below(256) as u8).collect();
+        let (mut fast, mut reference) = (vec![1u8; 700 * 500 * channels], vec![2u8; 700 * 500 * channels]);
+        table.remap(&src, channels, &mut fast).unwrap();
+        table.remap_reference(&src, channels, &mut reference);
+        assert_eq!(fast, reference, "{channels} channels");
+    }
+}

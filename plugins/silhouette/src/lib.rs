@@ -167,17 +167,19 @@ edge_threshold=12: grey-level step between foreground neighbours that makes an i
 impl Silhouette {
     fn classify(&mut self, input: &[u8], output: &mut [u8]) {
         let lr = self.learning_rate;
-        for (i, (px, out)) in input.chunks_exact(self.channels).zip(output.iter_mut()).enumerate() {
-            let e = &mut self.mean[i * 3..i * 3 + 3];
-            let (alpha, cd2) = distortions(px, e, &self.inv_var[i * 3..i * 3 + 3]);
-            let foreground =
-                cd2 > self.cd_threshold_sq * self.b2[i] || alpha < self.min_brightness || alpha > self.max_brightness;
-            if foreground {
+        let (cd_sq, min_b, max_b) = (self.cd_threshold_sq, self.min_brightness, self.max_brightness);
+        // Zipped per-pixel slices: no index arithmetic or bounds check per pixel (this loop runs
+        // over every pixel of every frame).
+        let pixels = input.chunks_exact(self.channels).zip(output.iter_mut());
+        let model = self.mean.chunks_exact_mut(3).zip(self.inv_var.chunks_exact(3)).zip(&self.b2);
+        for ((px, out), ((e, iv), &b2)) in pixels.zip(model) {
+            let (alpha, cd2) = distortions(px, e, iv);
+            if cd2 > cd_sq * b2 || alpha < min_b || alpha > max_b {
                 *out = 255;
             } else {
                 *out = 0;
-                for c in 0..3 {
-                    e[c] += lr * (f32::from(px[c]) - e[c]);
+                for (m, &v) in e.iter_mut().zip(px) {
+                    *m += lr * (f32::from(v) - *m);
                 }
             }
         }
@@ -196,24 +198,31 @@ pub fn silhouette_edges(mask: &[u8], grey: &[u8], width: usize, edge: u8, region
         return;
     }
     for y in 1..height - 1 {
-        let row = y * width;
+        let (m_up, m_row, m_down) = three_rows(mask, y, width);
+        let (g_up, g_row, g_down) = three_rows(grey, y, width);
+        let out_row = &mut out[y * width..(y + 1) * width];
         for x in 1..width - 1 {
-            let i = row + x;
-            if mask[i] == 0 {
+            if m_row[x] == 0 {
                 continue;
             }
-            let g = grey[i];
-            let mut on = false;
-            for j in [i - 1, i + 1, i - width, i + width] {
-                if mask[j] == 0 || g.abs_diff(grey[j]) > edge {
-                    on = true;
-                }
-            }
-            if on {
-                out[i] = 255;
+            let g = g_row[x];
+            let differs = |m: u8, other: u8| m == 0 || g.abs_diff(other) > edge;
+            if differs(m_row[x - 1], g_row[x - 1])
+                || differs(m_row[x + 1], g_row[x + 1])
+                || differs(m_up[x], g_up[x])
+                || differs(m_down[x], g_down[x])
+            {
+                out_row[x] = 255;
             }
         }
     }
+}
+
+/// Rows `y - 1`, `y` and `y + 1` of an image `width` wide.
+fn three_rows(v: &[u8], y: usize, width: usize) -> (&[u8], &[u8], &[u8]) {
+    let (above, rest) = v[(y - 1) * width..(y + 2) * width].split_at(width);
+    let (row, below) = rest.split_at(width);
+    (above, row, below)
 }
 
 fn accumulate(input: &[u8], sum: &mut [f32], sum_sq: &mut [f32]) {

@@ -1,0 +1,204 @@
+//! The leading parts consecutive particles share, counted once per frame: every arm
+//! hypothesis carries the same head and shoulders as occluders and for the body's union, so
+//! their boundary runs (less the other shared parts) and their union are kept row by row,
+//! and each particle only corrects the rows its own parts reach. Exact: the same pixel sets
+//! as scoring each particle whole (the occlusion is a set difference, in any order).
+
+use ww_model::quadric::Ellipsoid;
+use ww_model::wire::{BodyCounts, PartCounts};
+
+use crate::maps::FeatureMaps;
+use crate::score::{PartSpans, add_run, add_union, live_rows, merge, occluded_runs, row_union, subtract_from_all};
+
+/// Runs row by row: row `first + r` holds `runs[offsets[r]..offsets[r + 1]]`.
+#[derive(Debug, Default, Clone)]
+struct Rows {
+    first: i32,
+    offsets: Vec<u32>,
+    runs: Vec<(i32, i32)>,
+}
+
+impl Rows {
+    fn start(&mut self, first: i32) {
+        self.first = first;
+        self.offsets.clear();
+        self.offsets.push(0);
+        self.runs.clear();
+    }
+
+    fn push_row(&mut self, runs: &[(i32, i32)]) {
+        self.runs.extend_from_slice(runs);
+        self.offsets.push(self.runs.len() as u32);
+    }
+
+    fn at(&self, y: i32) -> &[(i32, i32)] {
+        let r = y - self.first;
+        if r < 0 || r as usize + 1 >= self.offsets.len() {
+            return &[];
+        }
+        let r = r as usize;
+        &self.runs[self.offsets[r] as usize..self.offsets[r + 1] as usize]
+    }
+}
+
+/// The shared parts of the last particles and their counts against one build of the maps.
+#[derive(Debug, Default, Clone)]
+pub(crate) struct SharedParts {
+    key: Vec<(Ellipsoid, i32)>,
+    generation: u64,
+    /// Each shared part's counts with only the shared parts as occluders.
+    counts: Vec<PartCounts>,
+    /// Each shared part's boundary runs, less the nearer shared parts.
+    boundaries: Vec<Rows>,
+    /// The shared parts' union, its counts per row and in all.
+    union: Rows,
+    union_rows: Vec<BodyCounts>,
+    union_total: BodyCounts,
+}
+
+impl SharedParts {
+    /// How many leading parts of `parts` the kept counts cover (0: none), rebuilding them when
+    /// the `kept` leading parts (unchanged since the last particle) are not the ones kept.
+    pub(crate) fn prepare(
+        &mut self,
+        parts: &[PartSpans],
+        kept: usize,
+        maps: &FeatureMaps,
+        runs: &mut Vec<(i32, i32)>,
+        scratch: &mut Vec<(i32, i32)>,
+    ) -> usize {
+        let k = self.key.len();
+        let same = k > 0
+            && k <= kept
+            && self.generation == maps.generation()
+            && self.key.iter().zip(parts).all(|(key, p)| p.source == Some(*key));
+        if same {
+            return k;
+        }
+        self.key.clear();
+        if kept == 0 {
+            return 0;
+        }
+        self.build(&parts[..kept], maps, runs, scratch);
+        kept
+    }
+
+    /// The shared parts' counts, in part order.
+    pub(crate) fn counts(&self) -> &[PartCounts] {
+        &self.counts[..self.key.len()]
+    }
+
+    fn build(
+        &mut self,
+        shared: &[PartSpans],
+        maps: &FeatureMaps,
+        runs: &mut Vec<(i32, i32)>,
+        scratch: &mut Vec<(i32, i32)>,
+    ) {
+        let (w, h) = (maps.width() as i32, maps.height() as i32);
+        self.key.extend(shared.iter().filter_map(|p| p.source));
+        debug_assert_eq!(self.key.len(), shared.len(), "every scored part has a source");
+        self.generation = maps.generation();
+        self.counts.clear();
+        self.boundaries.resize_with(shared.len(), Rows::default);
+        for (i, p) in shared.iter().enumerate() {
+            let mut counts = p.inside(maps);
+            let rows = p.rows();
+            let b = &mut self.boundaries[i];
+            b.start(rows.start);
+            for y in rows {
+                occluded_runs(shared, i, y, shared.len(), runs, scratch);
+                for &(r0, r1) in runs.iter() {
+                    add_run(maps, y, r0, r1, w, &mut counts);
+                }
+                b.push_row(runs);
+            }
+            self.counts.push(counts);
+        }
+        let rows = live_rows(shared, h);
+        self.union.start(rows.start);
+        self.union_rows.clear();
+        self.union_total = BodyCounts::default();
+        for y in rows {
+            row_union(shared, y, w, runs);
+            let mut row = BodyCounts::default();
+            add_union(maps, y, runs, &mut row);
+            self.union.push_row(runs);
+            self.union_rows.push(row);
+            self.union_total.union_inside += row.union_inside;
+            self.union_total.union_feature += row.union_feature;
+        }
+    }
+
+    /// Takes from each shared part's counts in `out` its boundary pixels inside the nearer of
+    /// the other parts of `parts` (those after the shared ones).
+    pub(crate) fn occlude(
+        &self,
+        parts: &[PartSpans],
+        maps: &FeatureMaps,
+        out: &mut [PartCounts],
+        runs: &mut Vec<(i32, i32)>,
+        scratch: &mut Vec<(i32, i32)>,
+    ) {
+        let w = maps.width() as i32;
+        let k = self.key.len();
+        for (i, counts) in out.iter_mut().enumerate().take(k) {
+            let depth = parts[i].depth;
+            let nearer = || parts[k..].iter().filter(move |p| p.projected() && p.depth < depth);
+            let own = parts[i].rows();
+            let top = nearer().map(|p| p.rows().start).min().unwrap_or(0).max(own.start);
+            let bottom = nearer().map(|p| p.rows().end).max().unwrap_or(0).min(own.end);
+            for y in top..bottom {
+                let cached = self.boundaries[i].at(y);
+                if cached.is_empty() {
+                    continue;
+                }
+                runs.clear();
+                runs.extend_from_slice(cached);
+                let mut covered = false;
+                for p in nearer() {
+                    if let Some(cover) = p.at(y) {
+                        subtract_from_all(runs, cover, scratch);
+                        covered = true;
+                    }
+                }
+                if !covered {
+                    continue;
+                }
+                let (mut before, mut after) = (PartCounts::default(), PartCounts::default());
+                for &(r0, r1) in cached {
+                    add_run(maps, y, r0, r1, w, &mut before);
+                }
+                for &(r0, r1) in runs.iter() {
+                    add_run(maps, y, r0, r1, w, &mut after);
+                }
+                counts.boundary -= before.boundary - after.boundary;
+                counts.boundary_matched -= before.boundary_matched - after.boundary_matched;
+                counts.boundary_dist_sum -= before.boundary_dist_sum - after.boundary_dist_sum;
+            }
+        }
+    }
+
+    /// The union of every part of `parts`: the shared union, with the rows the other parts
+    /// reach counted again.
+    pub(crate) fn union_with(&self, parts: &[PartSpans], maps: &FeatureMaps, runs: &mut Vec<(i32, i32)>) -> BodyCounts {
+        let (w, h) = (maps.width() as i32, maps.height() as i32);
+        let others = &parts[self.key.len()..];
+        let mut body = self.union_total;
+        for y in live_rows(others, h) {
+            row_union(others, y, w, runs);
+            if runs.is_empty() {
+                continue;
+            }
+            let cached = self.union.at(y);
+            if let Some(row) = (!cached.is_empty()).then(|| self.union_rows[(y - self.union.first) as usize]) {
+                runs.extend_from_slice(cached);
+                merge(runs);
+                body.union_inside -= row.union_inside;
+                body.union_feature -= row.union_feature;
+            }
+            add_union(maps, y, runs, &mut body);
+        }
+        body
+    }
+}
