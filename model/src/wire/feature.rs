@@ -19,6 +19,7 @@ pub struct FeatureFrame {
     /// Height, pixels.
     pub height: u32,
     /// `ceil(width * height / 8)` bytes.
+    #[serde(with = "super::bytes")]
     pub bits: Vec<u8>,
 }
 

@@ -2,6 +2,7 @@
 //! version; a decoder refuses other versions with both numbers in the message, and checks sizes
 //! so that a truncated or malicious payload is an error, never a panic.
 
+mod bytes;
 mod feature;
 mod score;
 
@@ -98,6 +99,7 @@ pub struct RawFrame {
     /// Pixel layout.
     pub format: PixelFormat,
     /// The pixels, rows top to bottom.
+    #[serde(with = "bytes")]
     pub pixels: Vec<u8>,
 }
 
