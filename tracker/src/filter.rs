@@ -90,6 +90,10 @@ pub struct Filter<S: Space> {
     pub best_score: f64,
     /// Times it went from tracking to searching.
     pub losses: u32,
+    /// Best score to start tracking from a search (None: the tracking threshold), and the
+    /// searching frames after which the tracking threshold does.
+    pub acquire: Option<(f64, u32)>,
+    searching_frames: u32,
     estimate_mode: Estimate,
     rng: Rng,
     /// The estimate when the frame began (for a velocity after [`Self::adopt_estimate`]).
@@ -121,6 +125,8 @@ impl<S: Space> Filter<S> {
             ever_tracked: false,
             best_score: 0.0,
             losses: 0,
+            acquire: None,
+            searching_frames: 0,
             estimate_mode,
             rng,
             frame_start: estimate,
@@ -224,7 +230,17 @@ impl<S: Space> Filter<S> {
             self.regime = Regime::Holding;
             return self.regime;
         }
-        if best < cfg.tracking_threshold {
+        // Hysteresis: from a search, tracking starts at the acquire threshold (or the tracking
+        // threshold once the search has gone on long enough).
+        let searching = self.regime == Regime::Searching;
+        let threshold = match self.acquire {
+            Some((acquire, patience)) if searching && self.searching_frames < patience => acquire,
+            _ => cfg.tracking_threshold,
+        };
+        if best < threshold {
+            // Counts the searching frames in a row that passed the tracking threshold.
+            let passed = searching && best >= cfg.tracking_threshold;
+            self.searching_frames = if passed { self.searching_frames.saturating_add(1) } else { 0 };
             if self.regime != Regime::Searching {
                 // Tracking or holding, now searching: a lost track.
                 self.losses += 1;
@@ -250,6 +266,7 @@ impl<S: Space> Filter<S> {
             return self.regime;
         }
         self.regime = Regime::Tracking;
+        self.searching_frames = 0;
         self.ever_tracked = true;
         self.estimate = match self.estimate_mode {
             Estimate::Cluster => {
@@ -375,6 +392,41 @@ mod tests {
         assert_eq!(f.regime, Regime::Tracking);
         assert!((f.estimate - 90.0).abs() < 2.0, "{}", f.estimate);
         assert!((f.velocity - 1.0).abs() < 0.6, "velocity {}", f.velocity);
+    }
+
+    #[test]
+    fn a_search_starts_tracking_at_the_acquire_threshold_and_keeps_it_down_to_the_tracking_one() {
+        let (t, lik) = (transition(), likelihood());
+        let search = |acquire: Option<(f64, u32)>, height: f64| {
+            let mut f = Filter::new(Line, 200, 5, Estimate::Cluster);
+            f.acquire = acquire;
+            let mut frames = 0;
+            while f.regime != Regime::Tracking && frames < 60 {
+                f.propagate(&0.0, &t);
+                let s = scores(&f, 30.0, height);
+                f.update(&s, &lik);
+                frames += 1;
+            }
+            (f, frames)
+        };
+        // A target scoring 0.85 at best: above the tracking threshold (0.8), below the acquire
+        // threshold (0.9). Without hysteresis it is taken at once; with it, only after the
+        // patience of 10 frames that pass the tracking threshold.
+        let (_, plain) = search(None, 0.85);
+        let (f, patient) = search(Some((0.9, 10)), 0.85);
+        assert_eq!(f.regime, Regime::Tracking);
+        assert!(plain < 10 && patient >= 10 + plain, "{plain} frames without, {patient} with");
+        assert!((f.estimate - 30.0).abs() < 3.0, "{}", f.estimate);
+        // A target that reaches the acquire threshold is taken as soon as it does.
+        let (mut f, frames) = search(Some((0.9, 10)), 1.0);
+        assert!(frames < 10, "{frames}");
+        // Once tracking, a score between the thresholds keeps the track.
+        for _ in 0..5 {
+            f.propagate(&0.0, &t);
+            let s = scores(&f, 30.0, 0.85);
+            assert_eq!(f.update(&s, &lik), Regime::Tracking);
+        }
+        assert_eq!(f.losses, 0);
     }
 
     #[test]

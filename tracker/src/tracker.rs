@@ -93,6 +93,9 @@ pub struct Tracker {
     lengths: Lengths,
     ellipsoids: Vec<WireEllipsoid>,
     pooled: Vec<Pooled>,
+    above: Vec<Pooled>,
+    /// Cameras whose view of the space above the head counts (None: every camera).
+    side_cameras: Option<Vec<String>>,
     scores: Vec<f64>,
     log: RoundLog,
 }
@@ -104,12 +107,23 @@ fn swing_filter(limit: ww_model::body::SwingLimit, side: Side, n: usize, seed: u
 impl Tracker {
     /// A tracker for a booth (its limits, body proportions and `[tracker]` parameters).
     pub fn new(booth: &Booth) -> Self {
-        Self::with_config(
+        let mut t = Self::with_config(
             *booth.tracker(),
             booth.limits,
             booth.file.body.proportions,
             booth.file.body.default_height_mm,
-        )
+        );
+        // The space above the head is seen against the background only by cameras looking
+        // across the booth: from above, it lies over the head itself.
+        t.side_cameras = Some(
+            booth
+                .cameras()
+                .iter()
+                .filter(|c| c.camera_from_world_rotation().row(2).y.abs() < SIDE_VIEW_MAX_SIN)
+                .map(|c| c.name.clone())
+                .collect(),
+        );
+        t
     }
 
     /// A tracker from its parts.
@@ -133,8 +147,10 @@ impl Tracker {
                 },
             )
         });
+        let mut root = Filter::new(root_space, p.root, seed, Estimate::Cluster);
+        root.acquire = Some((cfg.likelihood.root_acquire_threshold, cfg.likelihood.acquire_patience_frames));
         Self {
-            root: Filter::new(root_space, p.root, seed, Estimate::Cluster),
+            root,
             shoulders: [
                 swing_filter(limits.left_shoulder, Side::Left, p.shoulder, seed + 1),
                 swing_filter(limits.right_shoulder, Side::Right, p.shoulder, seed + 2),
@@ -149,6 +165,8 @@ impl Tracker {
             cfg,
             ellipsoids: Vec::new(),
             pooled: Vec::new(),
+            above: Vec::new(),
+            side_cameras: None,
             scores: Vec::new(),
             log: RoundLog::default(),
         }
@@ -204,12 +222,13 @@ impl Tracker {
             let torso = TorsoFrame::new(&dims, r.head_mm, r.yaw_rad);
             self.ellipsoids.push((&torso.head_part(&dims)).into());
             self.ellipsoids.push((&torso.shoulders_part(&dims)).into());
+            self.ellipsoids.push((&torso.above_head_part(&dims)).into());
         }
-        let round = transport.round(frame, ScoreMode::Parts, 2, &self.ellipsoids);
+        let round = transport.round(frame, ScoreMode::Parts, ROOT_PARTS as u16, &self.ellipsoids);
         self.log.note(&round);
-        pool(&round, 2, self.root.particles().len(), &mut self.pooled);
-        self.scores.clear();
-        self.scores.extend(self.pooled.iter().map(|p| p.score(lik)));
+        let (pooled, above) = (&mut self.pooled, &mut self.above);
+        let side = self.side_cameras.as_deref();
+        root_scores(&round, self.root.particles().len(), lik, side, [pooled, above], &mut self.scores);
         self.root.update(&self.scores, lik);
         let Root { head_mm, yaw_rad } = self.root.estimate;
         let torso = TorsoFrame::new(&dims, head_mm, yaw_rad);
@@ -478,6 +497,49 @@ fn arm_scores(pooled: &[Pooled], blocks: &[usize], lik: &LikelihoodConfig, out: 
     }
 }
 
+/// A root particle as ellipsoids: head, shoulders, and the space above the head.
+const ROOT_PARTS: usize = 3;
+
+/// Largest sine of a camera's optical axis against the horizontal for its view of the space
+/// above the head to count (45 degrees).
+const SIDE_VIEW_MAX_SIN: f64 = std::f64::consts::FRAC_1_SQRT_2;
+
+/// The root particles' scores into `scores`: head and shoulders pooled over cameras (into
+/// `pooled`), times `(1 - feature share above the head)^root_above_weight` (the space above,
+/// pooled into `above` from the `side` cameras, or all when None).
+fn root_scores(
+    round: &Round,
+    particles: usize,
+    lik: &LikelihoodConfig,
+    side: Option<&[String]>,
+    [pooled, above]: [&mut Vec<Pooled>; 2],
+    scores: &mut Vec<f64>,
+) {
+    for v in [&mut *pooled, &mut *above] {
+        v.clear();
+        v.resize(particles, Pooled::default());
+    }
+    for reply in &round.replies {
+        let s = &reply.scores;
+        if usize::from(s.parts_per_particle) != ROOT_PARTS || s.parts.len() != particles * ROOT_PARTS {
+            continue;
+        }
+        let sees_above = side.is_none_or(|side| side.contains(&reply.camera));
+        for (i, chunk) in s.parts.chunks_exact(ROOT_PARTS).enumerate() {
+            pooled[i].add(&chunk[0]);
+            pooled[i].add(&chunk[1]);
+            if sees_above {
+                above[i].add(&chunk[2]);
+            }
+        }
+    }
+    scores.clear();
+    scores.extend(pooled.iter().zip(above.iter()).map(|(p, a)| {
+        let filled = if a.inside > 0 { a.inside_feature as f64 / a.inside as f64 } else { 0.0 };
+        p.score(lik) * (1.0 - filled).powf(lik.root_above_weight)
+    }));
+}
+
 /// Pools every answering camera's counts per particle (its `ppp` parts together).
 fn pool(round: &Round, ppp: usize, particles: usize, out: &mut Vec<Pooled>) {
     out.clear();
@@ -536,4 +598,66 @@ fn forearm_clear_of_torso(joints: &Joints, torso: &TorsoFrame, dims: &BodyDims, 
     let side_of = |p: glam::DVec3| (p - joints.neck).dot(across).abs();
     let clear = |p: glam::DVec3| p.y > shoulder.y || side_of(p) > side_of(shoulder) + 2.0 * dims.lower_arm_width_mm;
     clear(elbow) && clear(palm)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use ww_model::wire::PartCounts;
+
+    fn part(boundary: u32, matched: u32, inside: u32, inside_feature: u32) -> PartCounts {
+        PartCounts {
+            projected: true,
+            inside,
+            inside_feature,
+            boundary,
+            boundary_matched: matched,
+            boundary_dist_sum: 0,
+        }
+    }
+
+    #[test]
+    fn feature_above_the_head_lowers_a_root_score() {
+        // Two root particles with the same head and shoulders counts; above the first nothing,
+        // above the second a quarter feature. Two cameras: their counts pool.
+        let camera = |name: &str, above_feature: u32| CameraReply {
+            camera: name.into(),
+            scores: Scores {
+                frame_index: 1,
+                capture_time_us: 0,
+                feature_total: 1000,
+                parts_per_particle: ROOT_PARTS as u16,
+                parts: vec![
+                    part(100, 80, 400, 360),
+                    part(200, 150, 900, 810),
+                    part(0, 0, 200, 0),
+                    part(100, 80, 400, 360),
+                    part(200, 150, 900, 810),
+                    part(0, 0, 200, above_feature),
+                ],
+                bodies: Vec::new(),
+            },
+        };
+        let round = Round { replies: vec![camera("left", 100), camera("right", 0)], missing: Vec::new() };
+        let lik = LikelihoodConfig::default();
+        let (mut pooled, mut above, mut scores) = (Vec::new(), Vec::new(), Vec::new());
+        root_scores(&round, 2, &lik, None, [&mut pooled, &mut above], &mut scores);
+        let plain = pooled[0].score(&lik);
+        assert!(plain > 0.5, "{plain}");
+        assert_eq!(scores[0], plain, "nothing above: the head and shoulders' score");
+        assert!((scores[1] - plain * 0.75f64.sqrt()).abs() < 1e-12, "{} for {plain}", scores[1]);
+        // Switched off, the space above does not count.
+        let off = LikelihoodConfig { root_above_weight: 0.0, ..lik };
+        root_scores(&round, 2, &off, None, [&mut pooled, &mut above], &mut scores);
+        assert_eq!(scores[0], scores[1]);
+        // Only the side cameras' view of the space above counts.
+        let right = ["right".to_owned()];
+        root_scores(&round, 2, &lik, Some(&right), [&mut pooled, &mut above], &mut scores);
+        assert_eq!(scores[0], scores[1]);
+        // A reply of the wrong shape is left out.
+        let mut bad = round.clone();
+        bad.replies[0].scores.parts.pop();
+        root_scores(&bad, 2, &lik, None, [&mut pooled, &mut above], &mut scores);
+        assert_eq!(pooled[0].boundary, 300);
+    }
 }

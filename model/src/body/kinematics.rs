@@ -42,6 +42,13 @@ impl TorsoFrame {
         }
     }
 
+    /// The head ellipsoid moved up by a head's height: the space right above the head, where a
+    /// silhouette has nothing (the root's "nothing above the head" term).
+    pub fn above_head_part(&self, dims: &BodyDims) -> Ellipsoid {
+        let head = self.head_part(dims);
+        Ellipsoid { centre_mm: head.centre_mm + self.rotation * DVec3::new(0.0, dims.head_height_mm, 0.0), ..head }
+    }
+
     /// The flat ellipsoid across both shoulders, centred on the shoulder line.
     pub fn shoulders_part(&self, dims: &BodyDims) -> Ellipsoid {
         Ellipsoid {

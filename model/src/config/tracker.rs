@@ -81,6 +81,28 @@ pub struct LikelihoodConfig {
     pub tracking_threshold: f64,
     /// Best score below which a part counts as not moving and holds (the thesis's 1.2).
     pub zero_movement_threshold: f64,
+    /// Best score the root (head and shoulders) must reach to start tracking from a search; it
+    /// keeps tracking down to `tracking_threshold`. A first hit just above the tracking
+    /// threshold is often a wrong place the search would have left a few frames later.
+    #[serde(default = "root_acquire")]
+    pub root_acquire_threshold: f64,
+    /// Searching frames after which the root starts tracking at `tracking_threshold` even if
+    /// it never reached `root_acquire_threshold` (features too poor for it).
+    #[serde(default = "acquire_patience")]
+    pub acquire_patience_frames: u32,
+    /// Exponent of the root's "nothing above the head" term: `1 - feature share` inside a
+    /// head-sized ellipsoid right above the head. A head and shoulders placed too low (the
+    /// head on the neck, the shoulders on the chest) lie in the silhouette as well as the
+    /// right place does; only the right place has no person above it. 0 turns it off.
+    #[serde(default = "half")]
+    pub root_above_weight: f64,
+}
+
+fn root_acquire() -> f64 {
+    0.5
+}
+fn acquire_patience() -> u32 {
+    30
 }
 
 /// The interior term of a part's score.
@@ -124,6 +146,9 @@ impl Default for LikelihoodConfig {
             overlap_weight: 1.0,
             tracking_threshold: 0.35,
             zero_movement_threshold: 0.12,
+            root_acquire_threshold: root_acquire(),
+            acquire_patience_frames: acquire_patience(),
+            root_above_weight: 0.5,
         }
     }
 }
@@ -274,11 +299,18 @@ impl TrackerConfig {
         {
             return Err(("likelihood.zero_movement_threshold", "must be below likelihood.tracking_threshold".into()));
         }
+        if !(l.root_acquire_threshold.is_finite() && l.root_acquire_threshold >= l.tracking_threshold) {
+            return Err((
+                "likelihood.root_acquire_threshold",
+                format!("{} must be at least likelihood.tracking_threshold", l.root_acquire_threshold),
+            ));
+        }
         for (name, w) in [
             ("likelihood.edge_weight", l.edge_weight),
             ("likelihood.interior_weight", l.interior_weight),
             ("likelihood.body_weight", l.body_weight),
             ("likelihood.overlap_weight", l.overlap_weight),
+            ("likelihood.root_above_weight", l.root_above_weight),
         ] {
             if !(w.is_finite() && w >= 0.0) {
                 return Err((name, format!("{w} must be 0 or above")));
