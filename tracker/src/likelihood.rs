@@ -102,10 +102,11 @@ pub fn weights(scores: &[f64], beta: f64, out: &mut Vec<f64>) -> f64 {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
-    fn counts(boundary: u32, matched: u32, inside: u32, inside_feature: u32) -> PartCounts {
+    /// A projected part's counts (test data for the scorers of other modules too).
+    pub(crate) fn counts(boundary: u32, matched: u32, inside: u32, inside_feature: u32) -> PartCounts {
         PartCounts {
             projected: true,
             inside,

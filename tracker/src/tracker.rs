@@ -318,7 +318,10 @@ impl Tracker {
         let clear = [Side::Left, Side::Right].map(|side| forearm_clear_of_torso(&joints, &torso, &dims, side));
         let lower_scores = candidate_scores(&self.pooled[candidates_from..], lower_candidates.len(), clear);
         let moving = self.shoulders.iter().chain(&self.elbows).all(|f| f.regime == Regime::Tracking);
-        self.lengths.observe(tracking.root.then_some(head_mm.y), tracking.all() && moving, &lower_scores);
+        // The height from confident heads only: a root tracked at a doubtful score is the one
+        // that can drift, and the body model's size would follow it.
+        let confident = tracking.root && self.root.best_score >= lik.root_acquire_threshold;
+        self.lengths.observe(confident.then_some(head_mm.y), tracking.all() && moving, &lower_scores);
         FrameEstimate {
             frame,
             joints,
@@ -603,18 +606,7 @@ fn forearm_clear_of_torso(joints: &Joints, torso: &TorsoFrame, dims: &BodyDims, 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use ww_model::wire::PartCounts;
-
-    fn part(boundary: u32, matched: u32, inside: u32, inside_feature: u32) -> PartCounts {
-        PartCounts {
-            projected: true,
-            inside,
-            inside_feature,
-            boundary,
-            boundary_matched: matched,
-            boundary_dist_sum: 0,
-        }
-    }
+    use crate::likelihood::tests::counts as part;
 
     #[test]
     fn feature_above_the_head_lowers_a_root_score() {
