@@ -117,7 +117,10 @@ fn agent_processes_frames_publishes_features_and_scores_particles() {
         k += 1;
     }
     let f = FeatureFrame::decode(&feature.recv_timeout(TIMEOUT).unwrap().unwrap().payload().to_bytes()).unwrap();
-    assert_eq!((f.width, f.height), (640, 480));
+    // Features come at the booth's working size (the undistorted view), not the camera's.
+    let view = booth().file.undistorted;
+    assert_eq!((f.width, f.height), (view.width_px, view.height_px));
+    assert!(f.width >= 160 && f.height >= 120, "{}x{}", f.width, f.height);
     let p = preview.recv_timeout(TIMEOUT).unwrap().unwrap();
     assert!(p.payload().to_bytes().starts_with(b"\x89PNG"), "previews are PNG");
 
