@@ -85,7 +85,7 @@ impl SharedParts {
 
     /// The shared parts' counts, in part order.
     pub(crate) fn counts(&self) -> &[PartCounts] {
-        &self.counts[..self.key.len()]
+        &self.counts
     }
 
     fn build(
