@@ -103,6 +103,29 @@ impl Keys {
         format!("{}/cam/*/score", self.prefix)
     }
 
+    /// Every camera's previews.
+    pub fn cam_preview_all(&self) -> String {
+        format!("{}/cam/*/preview", self.prefix)
+    }
+
+    /// Every camera's feature images.
+    pub fn cam_feature_all(&self) -> String {
+        format!("{}/cam/*/feature", self.prefix)
+    }
+
+    /// The tracker's hands, head and pose in one subscription (every key one chunk under the
+    /// prefix; nothing else is published there).
+    pub fn tracker_outputs(&self) -> String {
+        format!("{}/*", self.prefix)
+    }
+
+    /// The tracker's status and the synthetic booth's truth in one subscription (every key two
+    /// chunks under the prefix: `tracker/status`, `sim/truth` and liveliness tokens, which are
+    /// not samples).
+    pub fn status_and_truth(&self) -> String {
+        format!("{}/*/*", self.prefix)
+    }
+
     /// The plugin queryable of one camera.
     pub fn cam_plugin(&self, camera: &str) -> String {
         format!("{}/cam/{camera}/plugin", self.prefix)

@@ -56,6 +56,9 @@ pub struct BoothRunArgs {
     /// more frames a second, each waiting longer).
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=8))]
     in_flight: u64,
+    /// Also serve the web viewer (`--viewer` alone: on 127.0.0.1:8080); open it in a browser.
+    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = "127.0.0.1:8080")]
+    viewer: Option<String>,
     /// Show every child's log lines.
     #[arg(long)]
     verbose: bool,
@@ -295,6 +298,14 @@ impl BoothRunArgs {
         let mut tracker = Node::spawn("tracker", &args, v)?;
         tracker.wait_for("tracker: ready", ready)?;
         nodes.0.push(tracker);
+        if let Some(addr) = &self.viewer {
+            let rest = format!("http://{}", self.rest);
+            let args = ["viewer", "--listen", addr.as_str(), "--rest", rest.as_str(), "--booth", booth_file.as_str()];
+            let mut viewer = Node::spawn("viewer", &args, v)?;
+            viewer.wait_for("viewer: ready", ready)?;
+            nodes.0.push(viewer);
+            eprintln!("demo: viewer on http://{addr}");
+        }
 
         let session = zenoh::open(ww_net::ZenohArgs::connecting_to(&endpoint).zenoh_config()?)
             .wait()

@@ -10,6 +10,7 @@ mod plugin;
 mod router;
 mod sim;
 mod tracker;
+mod viewer;
 
 use std::process::ExitCode;
 
@@ -48,6 +49,8 @@ enum Command {
     Eval(eval::EvalArgs),
     /// The tracker: finds the person in every agent's features, publishes head and hands.
     Tracker(tracker::TrackerArgs),
+    /// The live web viewer: cameras, features, the pose in 3D, status, plugin switching.
+    Viewer(viewer::ViewerArgs),
 }
 
 impl Cli {
@@ -63,6 +66,7 @@ impl Cli {
             Command::Bench(c) => c.run(),
             Command::Eval(c) => c.run(),
             Command::Tracker(c) => c.run(),
+            Command::Viewer(c) => c.run(),
         }
     }
 }

@@ -149,12 +149,17 @@ impl Router {
 
     /// A client session of the test through this router.
     pub fn client(&self) -> zenoh::Session {
-        let mut c = zenoh::Config::default();
-        c.insert_json5("mode", r#""client""#).unwrap();
-        c.insert_json5("connect/endpoints", &format!(r#"["{}"]"#, self.endpoint())).unwrap();
-        c.insert_json5("scouting/multicast/enabled", "false").unwrap();
-        zenoh::open(c).wait().expect("test client connects")
+        client_of(&self.endpoint())
     }
+}
+
+/// A client session of the test through the router at `endpoint`.
+pub fn client_of(endpoint: &str) -> zenoh::Session {
+    let mut c = zenoh::Config::default();
+    c.insert_json5("mode", r#""client""#).unwrap();
+    c.insert_json5("connect/endpoints", &format!(r#"["{endpoint}"]"#)).unwrap();
+    c.insert_json5("scouting/multicast/enabled", "false").unwrap();
+    zenoh::open(c).wait().expect("test client connects")
 }
 
 /// Starts `ww agent --camera CAMERA` through `router` and waits until it is ready.

@@ -25,6 +25,9 @@ pub mod shipped {
     /// The statistical background model.
     pub const SILHOUETTE: &[u8] = include_bytes!("../../../plugins/dist/silhouette.wasm");
 
+    /// Every shipped plugin's name.
+    pub const NAMES: [&str; 3] = ["motion-edge", "hough-lines", "silhouette"];
+
     /// A shipped plugin by name.
     pub fn by_name(name: &str) -> Option<&'static [u8]> {
         match name {
