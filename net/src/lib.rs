@@ -67,6 +67,16 @@ pub enum Mode {
     Client,
 }
 
+impl Mode {
+    /// Zenoh's name for it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Mode::Peer => "peer",
+            Mode::Client => "client",
+        }
+    }
+}
+
 /// The arguments every node takes.
 #[derive(Debug, Clone, clap::Args)]
 pub struct ZenohArgs {
@@ -76,15 +86,18 @@ pub struct ZenohArgs {
     /// Endpoint to listen on (repeatable) [default for peers: tcp/127.0.0.1:0].
     #[arg(long = "listen", value_name = "ENDPOINT")]
     pub listen: Vec<String>,
-    /// Session mode.
-    #[arg(long, value_enum, default_value = "peer")]
-    pub mode: Mode,
+    /// Session mode [default: the --zenoh-config file's, else peer].
+    #[arg(long, value_enum)]
+    pub mode: Option<Mode>,
     /// Key-expression prefix of every resource.
     #[arg(long, default_value = DEFAULT_PREFIX)]
     pub prefix: String,
     /// A Zenoh JSON5 configuration to start from (credentials, TLS); the flags above override it.
     #[arg(long = "zenoh-config", value_name = "FILE")]
     pub zenoh_config: Option<PathBuf>,
+    /// The CA certificate (PEM) that signed the router's TLS certificate, for `tls/...` endpoints.
+    #[arg(long = "tls-ca", value_name = "FILE")]
+    pub tls_ca: Option<PathBuf>,
 }
 
 impl Default for ZenohArgs {
@@ -92,9 +105,10 @@ impl Default for ZenohArgs {
         Self {
             connect: Vec::new(),
             listen: Vec::new(),
-            mode: Mode::Peer,
+            mode: None,
             prefix: DEFAULT_PREFIX.to_owned(),
             zenoh_config: None,
+            tls_ca: None,
         }
     }
 }
@@ -122,19 +136,36 @@ impl ZenohArgs {
                 .map_err(|e| NetError::ConfigFile { path: path.clone(), message: e.to_string() })?,
             None => zenoh::Config::default(),
         };
-        let mode = match self.mode {
-            Mode::Peer => "peer",
-            Mode::Client => "client",
-        };
-        set(&mut config, "mode", &json(mode))?;
-        set(&mut config, "connect/endpoints", &json(&self.endpoints()))?;
-        let listen = if self.listen.is_empty() && self.mode == Mode::Peer {
+        // A configuration file's mode and endpoints stand unless a flag says otherwise: a secure
+        // deployment's files make every node a client, so nothing bypasses the router's access
+        // control over a direct peer link.
+        let from_file = self.zenoh_config.is_some();
+        let file_mode = if from_file { *config.mode() } else { None };
+        // Set in the file: different from Zenoh's default (a per-mode map for listen).
+        let default = zenoh::Config::default();
+        let set_in_file = |key: &str| from_file && config.get_json(key).ok() != default.get_json(key).ok();
+        let (file_connects, file_listens) = (set_in_file("connect/endpoints"), set_in_file("listen/endpoints"));
+        let mode = self.mode.unwrap_or(match file_mode {
+            Some(zenoh::config::WhatAmI::Client) => Mode::Client,
+            _ => Mode::Peer,
+        });
+        set(&mut config, "mode", &json(mode.name()))?;
+        if !self.connect.is_empty() || !file_connects {
+            set(&mut config, "connect/endpoints", &json(&self.endpoints()))?;
+        }
+        let listen = if self.listen.is_empty() && mode == Mode::Peer && !file_listens {
             vec!["tcp/127.0.0.1:0".to_owned()]
         } else {
             self.listen.clone()
         };
         if !listen.is_empty() {
             set(&mut config, "listen/endpoints", &json(&listen))?;
+        }
+        if let Some(ca) = &self.tls_ca {
+            if !ca.is_file() {
+                return Err(NetError::ConfigFile { path: ca.clone(), message: "--tls-ca: no such file".into() });
+            }
+            set(&mut config, "transport/link/tls/root_ca_certificate", &json(&ca.to_string_lossy()))?;
         }
         set(&mut config, "scouting/multicast/enabled", "false")?;
         Ok(config)
@@ -244,6 +275,38 @@ mod tests {
         assert_eq!(c.get_json("connect/endpoints").unwrap(), "[\"tcp/127.0.0.1:7447\"]");
         assert_eq!(c.get_json("listen/endpoints").unwrap(), "[\"tcp/127.0.0.1:0\"]");
         assert_eq!(c.get_json("scouting/multicast/enabled").unwrap(), "false");
+    }
+
+    #[test]
+    fn a_config_files_mode_and_endpoints_stand_unless_a_flag_overrides_them() {
+        let dir = std::env::temp_dir().join(format!("ww-net-test-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join("client.json5");
+        std::fs::write(&file, r#"{ mode: "client", connect: { endpoints: ["tls/booth.example:7447"] } }"#).unwrap();
+        let from_file = ZenohArgs { zenoh_config: Some(file.clone()), ..ZenohArgs::default() };
+        let c = from_file.zenoh_config().unwrap();
+        assert_eq!(c.get_json("mode").unwrap(), "\"client\"");
+        assert_eq!(c.get_json("connect/endpoints").unwrap(), "[\"tls/booth.example:7447\"]");
+        let untouched = zenoh::Config::default().get_json("listen/endpoints").unwrap();
+        assert_eq!(c.get_json("listen/endpoints").unwrap(), untouched, "Zenoh's per-mode default: no client entry");
+        let overridden = ZenohArgs {
+            mode: Some(Mode::Peer),
+            connect: vec!["tcp/10.0.0.1:7447".into()],
+            zenoh_config: Some(file),
+            ..ZenohArgs::default()
+        };
+        let c = overridden.zenoh_config().unwrap();
+        assert_eq!(c.get_json("mode").unwrap(), "\"peer\"");
+        assert_eq!(c.get_json("connect/endpoints").unwrap(), "[\"tcp/10.0.0.1:7447\"]");
+        assert_eq!(c.get_json("listen/endpoints").unwrap(), "[\"tcp/127.0.0.1:0\"]");
+        // A file that sets neither mode nor listen: a peer on loopback, as without a file.
+        let bare = dir.join("bare.json5");
+        std::fs::write(&bare, "{ transport: { auth: { usrpwd: { user: \"u\", password: \"p\" } } } }").unwrap();
+        let c = ZenohArgs { zenoh_config: Some(bare), ..ZenohArgs::default() }.zenoh_config().unwrap();
+        assert_eq!(c.get_json("mode").unwrap(), "\"peer\"");
+        assert_eq!(c.get_json("listen/endpoints").unwrap(), "[\"tcp/127.0.0.1:0\"]");
+        assert_eq!(c.get_json("connect/endpoints").unwrap(), "[\"tcp/127.0.0.1:7447\"]");
+        let _ = std::fs::remove_dir_all(&dir);
     }
 
     #[test]

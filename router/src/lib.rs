@@ -47,6 +47,17 @@ pub struct Overrides {
     pub rest: Option<String>,
     /// Replace the remote-api plugin's websocket address.
     pub websocket: Option<String>,
+    /// The TLS listener's certificate and private key (PEM files), for `tls/...` endpoints.
+    pub tls: Option<TlsFiles>,
+}
+
+/// A TLS listener's certificate chain and private key, PEM.
+#[derive(Debug, Clone)]
+pub struct TlsFiles {
+    /// Certificate (chain) file.
+    pub certificate: PathBuf,
+    /// Private key file.
+    pub private_key: PathBuf,
 }
 
 fn set(config: &mut zenoh::Config, key: &str, value: &str) -> Result<(), RouterError> {
@@ -73,6 +84,21 @@ pub fn load_config(path: &Path, overrides: &Overrides) -> Result<zenoh::Config, 
     }
     if let Some(rest) = &overrides.rest {
         set(&mut config, "plugins/rest/http_port", &quoted(rest))?;
+    }
+    if let Some(tls) = &overrides.tls {
+        for (key, file) in [
+            ("transport/link/tls/listen_certificate", &tls.certificate),
+            ("transport/link/tls/listen_private_key", &tls.private_key),
+        ] {
+            if !file.is_file() {
+                return Err(RouterError::Override {
+                    key: key.into(),
+                    value: file.display().to_string(),
+                    message: "no such file (config/zenoh/make-test-certs.sh makes test certificates)".into(),
+                });
+            }
+            set(&mut config, key, &quoted(&file.to_string_lossy()))?;
+        }
     }
     if let Some(ws) = &overrides.websocket {
         set(&mut config, "plugins/remote_api/websocket_port", &quoted(ws))?;

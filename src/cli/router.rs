@@ -18,11 +18,21 @@ pub struct RouterArgs {
     /// The remote-api (websocket) plugin's address instead, e.g. 127.0.0.1:10000.
     #[arg(long, value_name = "ADDR")]
     websocket: Option<String>,
+    /// Certificate (PEM) of the TLS listener (`--listen tls/HOST:PORT`); needs --tls-key.
+    #[arg(long, value_name = "FILE", requires = "tls_key")]
+    tls_cert: Option<PathBuf>,
+    /// Private key (PEM) of the TLS listener; needs --tls-cert.
+    #[arg(long, value_name = "FILE", requires = "tls_cert")]
+    tls_key: Option<PathBuf>,
 }
 
 impl RouterArgs {
     pub fn run(self) -> anyhow::Result<ExitCode> {
-        let overrides = ww_router::Overrides { listen: self.listen, rest: self.rest, websocket: self.websocket };
+        let tls = self
+            .tls_cert
+            .zip(self.tls_key)
+            .map(|(certificate, private_key)| ww_router::TlsFiles { certificate, private_key });
+        let overrides = ww_router::Overrides { listen: self.listen, rest: self.rest, websocket: self.websocket, tls };
         let config = ww_router::load_config(&self.config, &overrides)?;
         let endpoints = config.get_json("listen/endpoints").unwrap_or_default();
         let rt = ww_net::runtime()?;
