@@ -187,11 +187,15 @@ fn tracker_finds_the_person_degrades_without_a_camera_and_takes_it_back() {
 
     // One camera gone: reported missing, tracking goes on with the other two.
     right.child.kill().unwrap();
+    let killed = Instant::now();
     right.child.wait().unwrap();
     let v = status_until(&status, &mut errors, &truth, &hands, &head, "right missing", |v| {
         v["cameras_missing"].as_array().is_some_and(|m| m.iter().any(|c| c["camera"] == "right"))
             || (in_use(v).len() == 2 && !in_use(v).contains(&"right".to_owned()))
     });
+    let noticed = killed.elapsed();
+    println!("on two cameras {noticed:?} after the kill: {v}");
+    assert!(noticed < Duration::from_secs(1), "the tracker went on without the killed agent only after {noticed:?}");
     let gone_at = v["frame"].as_u64().unwrap();
     let v = status_until(&status, &mut errors, &truth, &hands, &head, "90 frames on two cameras", |v| {
         v["frame"].as_u64().is_some_and(|f| f >= gone_at + 90)

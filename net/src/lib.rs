@@ -145,6 +145,7 @@ impl ZenohArgs {
         let default = zenoh::Config::default();
         let set_in_file = |key: &str| from_file && config.get_json(key).ok() != default.get_json(key).ok();
         let (file_connects, file_listens) = (set_in_file("connect/endpoints"), set_in_file("listen/endpoints"));
+        let file_retry = set_in_file("connect/retry");
         let mode = self.mode.unwrap_or(match file_mode {
             Some(zenoh::config::WhatAmI::Client) => Mode::Client,
             _ => Mode::Peer,
@@ -160,6 +161,14 @@ impl ZenohArgs {
         };
         if !listen.is_empty() {
             set(&mut config, "listen/endpoints", &json(&listen))?;
+        }
+        if !file_retry {
+            // Back on the router within a second of its return (Zenoh's default backs off to 4 s).
+            set(
+                &mut config,
+                "connect/retry",
+                r#"{ period_init_ms: 250, period_max_ms: 1000, period_increase_factor: 2 }"#,
+            )?;
         }
         if let Some(ca) = &self.tls_ca {
             if !ca.is_file() {
@@ -275,6 +284,7 @@ mod tests {
         assert_eq!(c.get_json("connect/endpoints").unwrap(), "[\"tcp/127.0.0.1:7447\"]");
         assert_eq!(c.get_json("listen/endpoints").unwrap(), "[\"tcp/127.0.0.1:0\"]");
         assert_eq!(c.get_json("scouting/multicast/enabled").unwrap(), "false");
+        assert_eq!(c.get_json("connect/retry/period_max_ms").unwrap(), "1000");
     }
 
     #[test]

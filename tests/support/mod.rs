@@ -65,6 +65,11 @@ impl Proc {
         }
     }
 
+    /// Whether it is still running.
+    pub fn alive(&mut self) -> bool {
+        self.child.try_wait().ok().flatten().is_none()
+    }
+
     /// Waits for a stderr line containing `needle`.
     pub fn wait_stderr(&self, needle: &str, timeout: Duration) -> String {
         let deadline = Instant::now() + timeout;
