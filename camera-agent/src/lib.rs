@@ -6,6 +6,7 @@
 //! against a frame of the ring; [`node`] wires it all to Zenoh.
 
 pub mod bench;
+pub mod fuzz;
 pub mod node;
 pub mod pipeline;
 pub mod plugin;

@@ -8,12 +8,14 @@
 //! - [`config`]: the booth file, config/booth.toml, parsed and validated.
 //! - [`rng`]: a seeded generator shared by the sim and the tracker.
 //! - [`keys`]: every Zenoh key expression; [`wire`]: versioned postcard payloads.
+//! - [`fuzz`]: bounded fuzzing (mutations, a runner, the decoders' properties).
 //!
 //! Frames and units are in the names: `camera_from_world`, `_mm`, `_px`, `_rad`.
 
 pub mod body;
 pub mod camera;
 pub mod config;
+pub mod fuzz;
 pub mod keys;
 pub mod quadric;
 pub mod quat;

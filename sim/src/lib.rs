@@ -6,6 +6,7 @@
 //! camera's full Tsai model with sensor noise and flicker. Every frame comes with the ground
 //! truth of every joint. Deterministic from the scenario and its seed.
 
+pub mod fuzz;
 pub mod image;
 pub mod motion;
 pub mod publish;

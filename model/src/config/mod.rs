@@ -197,6 +197,13 @@ impl Booth {
         if v.width_px == 0 || v.height_px == 0 {
             return Err(invalid("undistorted".into(), "empty image: width_px and height_px must be above 0".into()));
         }
+        let max = crate::wire::MAX_FRAME_SIDE;
+        if v.width_px > max || v.height_px > max {
+            return Err(invalid(
+                "undistorted".into(),
+                format!("{}x{} is larger than frames can be ({max} pixels a side)", v.width_px, v.height_px),
+            ));
+        }
         if !(v.focal_scale > 0.0 && v.focal_scale.is_finite()) {
             return Err(invalid("undistorted.focal_scale".into(), format!("{} must be above 0", v.focal_scale)));
         }
@@ -264,6 +271,13 @@ fn validate_camera(c: &CameraConfig) -> Result<(), (&'static str, String)> {
     }
     if c.width_px == 0 || c.height_px == 0 {
         return Err(("width_px", format!("empty image {}x{}: both sizes must be above 0", c.width_px, c.height_px)));
+    }
+    let max = crate::wire::MAX_FRAME_SIDE;
+    if c.width_px > max || c.height_px > max {
+        return Err((
+            "width_px",
+            format!("{}x{} is larger than frames can be ({max} pixels a side)", c.width_px, c.height_px),
+        ));
     }
     if !(c.f_px > 0.0 && c.f_px.is_finite()) {
         return Err(("f_px", format!("focal length {} must be above 0", c.f_px)));

@@ -2,9 +2,9 @@
 //! facing, bone directions) that the subject's own bone lengths turn into a skeleton, so clips
 //! and targets are retargeted onto the subject rather than copied.
 
-mod bvh;
+pub(crate) mod bvh;
 mod clip;
-mod csv;
+pub(crate) mod csv;
 mod keyframes;
 mod script;
 

@@ -1,0 +1,120 @@
+//! Bounded fuzzing of what an agent takes from outside (score requests, plugin modules), for
+//! the test suite and the cargo-fuzz targets in `fuzz/`. A property panics only when the code
+//! under test does, or when it answers inconsistently.
+
+use std::sync::RwLock;
+
+use ww_model::wire::{ScoreError, ScoreRequest};
+
+use crate::pipeline::Ring;
+use crate::plugin::{Candidate, PluginEngine, StageConfig};
+use crate::service::ScoringService;
+
+/// Score requests: always a reply, never a panic; it names the request (or 0 when unreadable)
+/// and says "malformed" exactly when the request does not decode.
+pub fn score_request(service: &mut ScoringService, ring: &RwLock<Ring>, bytes: &[u8]) {
+    let reply = service.handle(bytes, ring);
+    match ScoreRequest::decode(bytes) {
+        Ok(r) => {
+            assert_eq!(reply.request_id, r.request_id);
+            assert!(!matches!(reply.result, Err(ScoreError::Malformed { .. })), "{reply:?}");
+            if let Ok(s) = &reply.result {
+                assert_eq!(s.parts_per_particle, r.parts_per_particle);
+            }
+        }
+        Err(_) => assert!(matches!(reply.result, Err(ScoreError::Malformed { .. })), "{reply:?}"),
+    }
+}
+
+/// Plugin modules: loading, and starting what loads on a small frame, never panic.
+pub fn plugin_module(engine: &PluginEngine, bytes: &[u8]) {
+    if let Ok(code) = engine.load(bytes) {
+        let config = StageConfig { width: 32, height: 24, channels: 3, params: Vec::new() };
+        let _ = Candidate::prepare(engine, code, &config);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+
+    use std::sync::Arc;
+
+    use ww_model::config::Booth;
+    use ww_model::fuzz::{mutate, run};
+    use ww_model::quadric::Ellipsoid;
+    use ww_model::wire::{FrameSelector, PixelFormat, RawFrame, ScoreMode, WireEllipsoid};
+    use ww_scoring::Scorer;
+
+    use super::*;
+    use crate::pipeline::Pipeline;
+    use crate::plugin::{Limits, shipped};
+
+    #[test]
+    fn score_requests_are_answered_without_panics() {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+        let booth = Booth::load(&root.join("config/booth.toml")).unwrap();
+        let cam = booth.camera("left").unwrap();
+        let view = booth.pinhole(cam);
+        let engine = PluginEngine::new(Limits::default()).unwrap();
+        let code = engine.load(shipped::MOTION_EDGE).unwrap();
+        let mut pipeline = Pipeline::new(cam, view.clone(), engine, code, Vec::new(), (6, 1.0)).unwrap();
+        let ring = RwLock::new(Ring::new(4));
+        for k in 0..2u64 {
+            let pixels = (0..cam.width_px as usize * cam.height_px as usize * 3)
+                .map(|i| ((i as u64 * 31 + k * 7) % 251) as u8)
+                .collect();
+            let raw = RawFrame::new(k, 1_000 * k, cam.width_px, cam.height_px, PixelFormat::Rgb8, pixels);
+            let (frame, _) = pipeline.process(&raw).unwrap();
+            ring.write().unwrap().push(Arc::new(frame));
+        }
+        let mut service = ScoringService::new("left", Scorer::new(&view), 64);
+        let head = WireEllipsoid::from(&Ellipsoid {
+            centre_mm: glam::DVec3::new(0.0, 1600.0, 1000.0),
+            semi_axes_mm: glam::DVec3::new(90.0, 120.0, 100.0),
+            rotation: glam::DQuat::IDENTITY,
+        });
+        let seeds = [
+            ScoreRequest::new(1, FrameSelector::Index(1), ScoreMode::Parts, 2, vec![head; 8]).encode(),
+            ScoreRequest::new(2, FrameSelector::Latest, ScoreMode::WholeBody, 3, vec![head; 9]).encode(),
+        ];
+        let mut scored = 0;
+        run(
+            "score request service",
+            3_000,
+            21,
+            |rng, out| mutate(&seeds[rng.below(2)], rng, out),
+            |b| {
+                score_request(&mut service, &ring, b);
+                scored += usize::from(service.handle(b, &ring).result.is_ok());
+            },
+        );
+        assert!((150..2_900).contains(&scored), "{scored} of 3000 mutated requests scored");
+    }
+
+    #[test]
+    fn plugin_modules_load_without_panics() {
+        let engine = PluginEngine::new(Limits { frame_deadline_ms: 50, memory_mib: 64 }).unwrap();
+        let mut loaded = 0;
+        // Half the cases keep the module's length (byte changes only), so section sizes still
+        // add up and the mutations reach code, names and data, not just the section headers.
+        let case = |rng: &mut ww_model::rng::Rng, out: &mut Vec<u8>| {
+            if rng.below(2) == 0 {
+                mutate(shipped::SILHOUETTE, rng, out);
+            } else {
+                out.clear();
+                out.extend_from_slice(shipped::SILHOUETTE);
+                for _ in 0..1 + rng.below(3) {
+                    let i = rng.below(out.len());
+                    out[i] = rng.next_u64() as u8;
+                }
+            }
+        };
+        run("plugin module", 300, 22, case, |b| {
+            plugin_module(&engine, b);
+            loaded += usize::from(engine.load(b).is_ok());
+        });
+        // Both sides of validation are reached (mutations in data and names still load).
+        assert!((10..290).contains(&loaded), "{loaded} of 300 mutated modules load");
+    }
+}
