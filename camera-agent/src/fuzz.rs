@@ -2,12 +2,14 @@
 //! the test suite and the cargo-fuzz targets in `fuzz/`. A property panics only when the code
 //! under test does, or when it answers inconsistently.
 
-use std::sync::RwLock;
+use std::sync::{Arc, RwLock};
 
-use ww_model::wire::{ScoreError, ScoreRequest};
+use ww_model::config::Booth;
+use ww_model::wire::{PixelFormat, RawFrame, ScoreError, ScoreRequest};
+use ww_scoring::Scorer;
 
-use crate::pipeline::Ring;
-use crate::plugin::{Candidate, PluginEngine, StageConfig};
+use crate::pipeline::{Pipeline, Ring};
+use crate::plugin::{Candidate, Limits, PluginEngine, StageConfig, shipped};
 use crate::service::ScoringService;
 
 /// Score requests: always a reply, never a panic; it names the request (or 0 when unreadable)
@@ -34,41 +36,42 @@ pub fn plugin_module(engine: &PluginEngine, bytes: &[u8]) {
     }
 }
 
+/// The shipped booth's `left` camera as an agent holds it: a scoring service (64 particles at
+/// most) and a ring with two processed frames (0 and 1) of a fixed pattern, through the
+/// shipped motion-edge plugin.
+pub fn scoring_fixture() -> Result<(ScoringService, RwLock<Ring>), String> {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let booth = Booth::load(&root.join("config/booth.toml")).map_err(|e| e.to_string())?;
+    let cam = booth.camera("left").map_err(|e| e.to_string())?;
+    let view = booth.pinhole(cam);
+    let engine = PluginEngine::new(Limits::default()).map_err(|e| e.to_string())?;
+    let code = engine.load(shipped::MOTION_EDGE).map_err(|e| e.to_string())?;
+    let mut pipeline =
+        Pipeline::new(cam, view.clone(), engine, code, Vec::new(), (6, 1.0)).map_err(|e| e.to_string())?;
+    let ring = RwLock::new(Ring::new(4));
+    for k in 0..2u64 {
+        let n = cam.width_px as usize * cam.height_px as usize * 3;
+        let pixels = (0..n).map(|i| ((i as u64 * 31 + k * 7) % 251) as u8).collect();
+        let raw = RawFrame::new(k, 1_000 * k, cam.width_px, cam.height_px, PixelFormat::Rgb8, pixels);
+        let (frame, _) = pipeline.process(&raw).map_err(|e| e.to_string())?;
+        ring.write().unwrap_or_else(|e| e.into_inner()).push(Arc::new(frame));
+    }
+    Ok((ScoringService::new("left", Scorer::new(&view), 64), ring))
+}
+
 #[cfg(test)]
 mod tests {
     #![allow(clippy::unwrap_used)]
 
-    use std::sync::Arc;
-
-    use ww_model::config::Booth;
     use ww_model::fuzz::{mutate, run};
     use ww_model::quadric::Ellipsoid;
-    use ww_model::wire::{FrameSelector, PixelFormat, RawFrame, ScoreMode, WireEllipsoid};
-    use ww_scoring::Scorer;
+    use ww_model::wire::{FrameSelector, ScoreMode, WireEllipsoid};
 
     use super::*;
-    use crate::pipeline::Pipeline;
-    use crate::plugin::{Limits, shipped};
 
     #[test]
     fn score_requests_are_answered_without_panics() {
-        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-        let booth = Booth::load(&root.join("config/booth.toml")).unwrap();
-        let cam = booth.camera("left").unwrap();
-        let view = booth.pinhole(cam);
-        let engine = PluginEngine::new(Limits::default()).unwrap();
-        let code = engine.load(shipped::MOTION_EDGE).unwrap();
-        let mut pipeline = Pipeline::new(cam, view.clone(), engine, code, Vec::new(), (6, 1.0)).unwrap();
-        let ring = RwLock::new(Ring::new(4));
-        for k in 0..2u64 {
-            let pixels = (0..cam.width_px as usize * cam.height_px as usize * 3)
-                .map(|i| ((i as u64 * 31 + k * 7) % 251) as u8)
-                .collect();
-            let raw = RawFrame::new(k, 1_000 * k, cam.width_px, cam.height_px, PixelFormat::Rgb8, pixels);
-            let (frame, _) = pipeline.process(&raw).unwrap();
-            ring.write().unwrap().push(Arc::new(frame));
-        }
-        let mut service = ScoringService::new("left", Scorer::new(&view), 64);
+        let (mut service, ring) = scoring_fixture().unwrap();
         let head = WireEllipsoid::from(&Ellipsoid {
             centre_mm: glam::DVec3::new(0.0, 1600.0, 1000.0),
             semi_axes_mm: glam::DVec3::new(90.0, 120.0, 100.0),

@@ -61,10 +61,13 @@ pub enum NetError {
 /// Zenoh session mode of a node.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum Mode {
-    /// Peer: keeps running and reconnects when the router goes away (the default).
-    Peer,
-    /// Client: everything through the router.
+    /// Client: everything through the router (the default). The booth is a star around its
+    /// router: nodes on other PCs need not reach each other, and the router's access control
+    /// sees every message. Reconnects when the router comes back.
     Client,
+    /// Peer: also opens direct links to the other peers it learns of (they must be reachable:
+    /// `--listen` on an address the others can reach), bypassing the router.
+    Peer,
 }
 
 impl Mode {
@@ -86,7 +89,7 @@ pub struct ZenohArgs {
     /// Endpoint to listen on (repeatable) [default for peers: tcp/127.0.0.1:0].
     #[arg(long = "listen", value_name = "ENDPOINT")]
     pub listen: Vec<String>,
-    /// Session mode [default: the --zenoh-config file's, else peer].
+    /// Session mode [default: the --zenoh-config file's, else client].
     #[arg(long, value_enum)]
     pub mode: Option<Mode>,
     /// Key-expression prefix of every resource.
@@ -147,8 +150,8 @@ impl ZenohArgs {
         let (file_connects, file_listens) = (set_in_file("connect/endpoints"), set_in_file("listen/endpoints"));
         let file_retry = set_in_file("connect/retry");
         let mode = self.mode.unwrap_or(match file_mode {
-            Some(zenoh::config::WhatAmI::Client) => Mode::Client,
-            _ => Mode::Peer,
+            Some(zenoh::config::WhatAmI::Peer) => Mode::Peer,
+            _ => Mode::Client,
         });
         set(&mut config, "mode", &json(mode.name()))?;
         if !self.connect.is_empty() || !file_connects {
@@ -280,42 +283,52 @@ mod tests {
     #[test]
     fn default_config_connects_to_the_local_router_without_multicast() {
         let c = ZenohArgs::default().zenoh_config().unwrap();
-        assert_eq!(c.get_json("mode").unwrap(), "\"peer\"");
+        assert_eq!(c.get_json("mode").unwrap(), "\"client\"");
         assert_eq!(c.get_json("connect/endpoints").unwrap(), "[\"tcp/127.0.0.1:7447\"]");
-        assert_eq!(c.get_json("listen/endpoints").unwrap(), "[\"tcp/127.0.0.1:0\"]");
+        let untouched = zenoh::Config::default().get_json("listen/endpoints").unwrap();
+        assert_eq!(
+            c.get_json("listen/endpoints").unwrap(),
+            untouched,
+            "Zenoh's per-mode map: a client listens nowhere"
+        );
         assert_eq!(c.get_json("scouting/multicast/enabled").unwrap(), "false");
-        assert_eq!(c.get_json("connect/retry/period_max_ms").unwrap(), "1000");
+        let retry = c.get_json("connect/retry").unwrap();
+        assert!(retry.contains("\"period_max_ms\":1000"), "{retry}");
+        let peer = ZenohArgs { mode: Some(Mode::Peer), ..ZenohArgs::default() }.zenoh_config().unwrap();
+        assert_eq!(peer.get_json("listen/endpoints").unwrap(), "[\"tcp/127.0.0.1:0\"]", "a peer on loopback");
     }
 
     #[test]
     fn a_config_files_mode_and_endpoints_stand_unless_a_flag_overrides_them() {
         let dir = std::env::temp_dir().join(format!("ww-net-test-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
-        let file = dir.join("client.json5");
-        std::fs::write(&file, r#"{ mode: "client", connect: { endpoints: ["tls/booth.example:7447"] } }"#).unwrap();
+        let file = dir.join("peer.json5");
+        std::fs::write(
+            &file,
+            r#"{ mode: "peer", connect: { endpoints: ["tls/booth.example:7447"] }, listen: { endpoints: ["tcp/10.0.0.5:7448"] } }"#,
+        )
+        .unwrap();
         let from_file = ZenohArgs { zenoh_config: Some(file.clone()), ..ZenohArgs::default() };
         let c = from_file.zenoh_config().unwrap();
-        assert_eq!(c.get_json("mode").unwrap(), "\"client\"");
+        assert_eq!(c.get_json("mode").unwrap(), "\"peer\"");
         assert_eq!(c.get_json("connect/endpoints").unwrap(), "[\"tls/booth.example:7447\"]");
-        let untouched = zenoh::Config::default().get_json("listen/endpoints").unwrap();
-        assert_eq!(c.get_json("listen/endpoints").unwrap(), untouched, "Zenoh's per-mode default: no client entry");
+        assert_eq!(c.get_json("listen/endpoints").unwrap(), "[\"tcp/10.0.0.5:7448\"]");
         let overridden = ZenohArgs {
-            mode: Some(Mode::Peer),
+            mode: Some(Mode::Client),
             connect: vec!["tcp/10.0.0.1:7447".into()],
             zenoh_config: Some(file),
             ..ZenohArgs::default()
         };
         let c = overridden.zenoh_config().unwrap();
-        assert_eq!(c.get_json("mode").unwrap(), "\"peer\"");
+        assert_eq!(c.get_json("mode").unwrap(), "\"client\"");
         assert_eq!(c.get_json("connect/endpoints").unwrap(), "[\"tcp/10.0.0.1:7447\"]");
-        assert_eq!(c.get_json("listen/endpoints").unwrap(), "[\"tcp/127.0.0.1:0\"]");
-        // A file that sets neither mode nor listen: a peer on loopback, as without a file.
+        // A file that sets neither mode nor endpoints: as without a file.
         let bare = dir.join("bare.json5");
         std::fs::write(&bare, "{ transport: { auth: { usrpwd: { user: \"u\", password: \"p\" } } } }").unwrap();
         let c = ZenohArgs { zenoh_config: Some(bare), ..ZenohArgs::default() }.zenoh_config().unwrap();
-        assert_eq!(c.get_json("mode").unwrap(), "\"peer\"");
-        assert_eq!(c.get_json("listen/endpoints").unwrap(), "[\"tcp/127.0.0.1:0\"]");
+        assert_eq!(c.get_json("mode").unwrap(), "\"client\"");
         assert_eq!(c.get_json("connect/endpoints").unwrap(), "[\"tcp/127.0.0.1:7447\"]");
+        assert_eq!(c.get_json("transport/auth/usrpwd/user").unwrap(), "\"u\"");
         let _ = std::fs::remove_dir_all(&dir);
     }
 

@@ -26,7 +26,22 @@ pub struct Proc {
 impl Proc {
     /// Starts `ww args...` from the repository root.
     pub fn spawn(name: &str, args: &[&str]) -> Self {
-        let mut child = Command::new(env!("CARGO_BIN_EXE_ww"))
+        Self::spawn_in(None, name, args)
+    }
+
+    /// Starts `ww args...` from the repository root, in network namespace `netns` if given
+    /// (`ip netns exec`, which execs `ww`: killing the child kills `ww`).
+    pub fn spawn_in(netns: Option<&str>, name: &str, args: &[&str]) -> Self {
+        let ww = env!("CARGO_BIN_EXE_ww");
+        let mut command = match netns {
+            Some(ns) => {
+                let mut c = Command::new("ip");
+                c.args(["netns", "exec", ns, ww]);
+                c
+            }
+            None => Command::new(ww),
+        };
+        let mut child = command
             .args(args)
             .current_dir(root())
             .stdout(Stdio::piped())
