@@ -29,7 +29,9 @@ awk '/^MOTION/ { m = 1; print; print "Frames: 20"; next }
 for t in "${targets[@]}"; do
   mkdir -p "$corpus/$t"
   echo "== fuzz $t for ${seconds}s" >&2
-  cargo +nightly fuzz run --fuzz-dir fuzz "$t" "$corpus/$t" -- -max_total_time="$seconds" -rss_limit_mb=4096 2>&1 \
+  features=()
+  case "$t" in plugin_module|score_service) features=(--features agent) ;; esac
+  cargo +nightly fuzz run --fuzz-dir fuzz "${features[@]}" "$t" "$corpus/$t" -- -max_total_time="$seconds" -rss_limit_mb=4096 2>&1 \
     | grep -E "^(#[0-9]+.*(DONE|INITED)|Done|==[0-9]+==|SUMMARY|artifact_prefix|Test unit written)" || true
   if ls fuzz/artifacts/"$t"/crash-* fuzz/artifacts/"$t"/oom-* fuzz/artifacts/"$t"/timeout-* >/dev/null 2>&1; then
     echo "fuzz: $t found inputs that break it: fuzz/artifacts/$t/" >&2

@@ -10,7 +10,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicU8, Ordering};
 use std::time::{Duration, Instant};
 
-use support::{Proc, Router, TempDir, client_of, start_agent};
+use support::{Proc, Router, TempDir, booth_with_longer_deadline, client_of, lockstep_sim, start_agent};
 use zenoh::Wait;
 use zenoh::query::{ConsolidationMode, QueryTarget};
 
@@ -40,38 +40,6 @@ fn missing_reason(status: &serde_json::Value, camera: &str) -> Option<String> {
 
 fn in_use(status: &serde_json::Value) -> Vec<String> {
     status["cameras_in_use"].as_array().unwrap().iter().map(|c| c.as_str().unwrap().to_owned()).collect()
-}
-
-/// The shipped booth with a longer round deadline (a loaded 2-core machine).
-fn booth_file(dir: &TempDir) -> String {
-    let text = std::fs::read_to_string(support::root().join("config/booth.toml"))
-        .unwrap()
-        .replace("round_deadline_ms = 100", "round_deadline_ms = 200");
-    let path = dir.0.join("booth.toml");
-    std::fs::write(&path, text).unwrap();
-    path.to_str().unwrap().to_owned()
-}
-
-fn sim(router: &Router, booth: &str, agents: &str) -> Proc {
-    let endpoint = router.endpoint();
-    Proc::spawn(
-        "sim",
-        &[
-            "sim",
-            "publish",
-            "--scenario",
-            "gestures",
-            "--lockstep",
-            "--wait-agents",
-            agents,
-            "--wait-tracker",
-            "--repeat",
-            "--booth",
-            booth,
-            "--connect",
-            &endpoint,
-        ],
-    )
 }
 
 const GARBAGE: u8 = 0;
@@ -124,7 +92,7 @@ impl FakeAgent {
 #[test]
 fn an_agent_answering_garbage_then_too_late_is_left_out_and_the_tracker_goes_on() {
     let dir = TempDir::new("faults-agent");
-    let booth = booth_file(&dir);
+    let booth = booth_with_longer_deadline(&dir);
     let router = Router::start();
     let endpoint = router.endpoint();
     let _left = start_agent(&router, "left", &["--booth", &booth]);
@@ -134,7 +102,7 @@ fn an_agent_answering_garbage_then_too_late_is_left_out_and_the_tracker_goes_on(
     let status = session.declare_subscriber("ww/tracker/status").wait().unwrap();
     let mut tracker = Proc::spawn("tracker", &["tracker", "--booth", &booth, "--connect", &endpoint]);
     tracker.wait_stderr("tracker: ready", TIMEOUT);
-    let _sim = sim(&router, &booth, "3");
+    let _sim = lockstep_sim(None, &endpoint, &["--repeat", "--booth", &booth]);
 
     // Garbage: reported as unreadable, the other two cameras carry on, frame after frame.
     let v = until(&status, "right unreadable", TIMEOUT, |v| {
@@ -170,7 +138,7 @@ fn an_agent_answering_garbage_then_too_late_is_left_out_and_the_tracker_goes_on(
 #[test]
 fn after_a_router_restart_every_node_reconnects_and_tracking_resumes_within_5_s() {
     let dir = TempDir::new("faults-router");
-    let booth = booth_file(&dir);
+    let booth = booth_with_longer_deadline(&dir);
     let router = Router::start();
     let (port, rest, ws) = (router.port, router.rest_port, router.ws_port);
     let endpoint = router.endpoint();
@@ -178,7 +146,7 @@ fn after_a_router_restart_every_node_reconnects_and_tracking_resumes_within_5_s(
         ["left", "right", "ceiling"].iter().map(|c| start_agent(&router, c, &["--booth", &booth])).collect();
     let mut tracker = Proc::spawn("tracker", &["tracker", "--booth", &booth, "--connect", &endpoint]);
     tracker.wait_stderr("tracker: ready", TIMEOUT);
-    let mut sim = sim(&router, &booth, "3");
+    let mut sim = lockstep_sim(None, &endpoint, &["--repeat", "--booth", &booth]);
     let session = router.client();
     let hands = session.declare_subscriber("ww/hands").wait().unwrap();
     let before = until(&hands, "tracked hands", TIMEOUT * 2, |v| v["tracking"] == true);

@@ -10,7 +10,7 @@ mod support;
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-use support::{Proc, client_of};
+use support::{Proc, client_of, lockstep_sim};
 use zenoh::Wait;
 
 const TIMEOUT: Duration = Duration::from_secs(90);
@@ -111,20 +111,7 @@ fn a_cut_link_to_the_tracker_pc_heals_and_tracking_resumes() {
         Proc::spawn_in(Some(&tr), "tracker", &["tracker", "--particles", "250", "--connect", "tcp/10.77.2.1:7447"]);
     tracker.wait_stderr("tracker: ready", TIMEOUT);
     procs.push(tracker);
-    let sim = [
-        "sim",
-        "publish",
-        "--scenario",
-        "gestures",
-        "--lockstep",
-        "--wait-agents",
-        "3",
-        "--wait-tracker",
-        "--repeat",
-        "--connect",
-        at_cams,
-    ];
-    procs.push(Proc::spawn_in(Some(&cams), "sim", &sim));
+    procs.push(lockstep_sim(Some(&cams), at_cams, &["--repeat"]));
 
     let session = client_of("tcp/10.77.3.1:7447");
     let hands = session.declare_subscriber("ww/hands").wait().unwrap();

@@ -10,20 +10,10 @@ mod support;
 use std::collections::BTreeMap;
 use std::time::{Duration, Instant};
 
-use support::{Proc, Router, TempDir, start_agent};
+use support::{Proc, Router, TempDir, booth_with_longer_deadline, lockstep_sim, start_agent};
 use zenoh::Wait;
 
 const TIMEOUT: Duration = Duration::from_secs(60);
-
-/// The shipped booth (500 particles a part) with a longer round deadline, for a loaded machine.
-fn small_booth(dir: &TempDir) -> String {
-    let text = std::fs::read_to_string(support::root().join("config/booth.toml"))
-        .unwrap()
-        .replace("round_deadline_ms = 100", "round_deadline_ms = 200");
-    let path = dir.0.join("booth.toml");
-    std::fs::write(&path, text).unwrap();
-    path.to_str().unwrap().to_owned()
-}
 
 type Sub = zenoh::pubsub::Subscriber<zenoh::handlers::FifoChannelHandler<zenoh::sample::Sample>>;
 
@@ -140,7 +130,7 @@ fn in_use(v: &serde_json::Value) -> Vec<String> {
 #[test]
 fn tracker_finds_the_person_degrades_without_a_camera_and_takes_it_back() {
     let dir = TempDir::new("tracker");
-    let booth = small_booth(&dir);
+    let booth = booth_with_longer_deadline(&dir);
     let router = Router::start();
     let endpoint = router.endpoint();
     let agent = |cam: &str| start_agent(&router, cam, &["--booth", &booth]);
@@ -152,23 +142,7 @@ fn tracker_finds_the_person_degrades_without_a_camera_and_takes_it_back() {
     let head = session.declare_subscriber("ww/head").wait().unwrap();
     let tracker = Proc::spawn("tracker", &["tracker", "--booth", &booth, "--connect", &endpoint]);
     tracker.wait_stderr("tracker: ready", TIMEOUT);
-    let _sim = Proc::spawn(
-        "sim",
-        &[
-            "sim",
-            "publish",
-            "--scenario",
-            "gestures",
-            "--lockstep",
-            "--wait-agents",
-            "3",
-            "--wait-tracker",
-            "--booth",
-            &booth,
-            "--connect",
-            &endpoint,
-        ],
-    );
+    let _sim = lockstep_sim(None, &endpoint, &["--booth", &booth]);
     let mut errors = Errors::default();
 
     // All three cameras: found without a calibration pose, hands near the truth.

@@ -63,7 +63,7 @@ pub fn scoring_fixture() -> Result<(ScoringService, RwLock<Ring>), String> {
 mod tests {
     #![allow(clippy::unwrap_used)]
 
-    use ww_model::fuzz::{mutate, run};
+    use ww_model::fuzz::{mutate, run_counting};
     use ww_model::quadric::Ellipsoid;
     use ww_model::wire::{FrameSelector, ScoreMode, WireEllipsoid};
 
@@ -81,24 +81,17 @@ mod tests {
             ScoreRequest::new(1, FrameSelector::Index(1), ScoreMode::Parts, 2, vec![head; 8]).encode(),
             ScoreRequest::new(2, FrameSelector::Latest, ScoreMode::WholeBody, 3, vec![head; 9]).encode(),
         ];
-        let mut scored = 0;
-        run(
-            "score request service",
-            3_000,
-            21,
-            |rng, out| mutate(&seeds[rng.below(2)], rng, out),
-            |b| {
-                score_request(&mut service, &ring, b);
-                scored += usize::from(service.handle(b, &ring).result.is_ok());
-            },
-        );
-        assert!((150..2_900).contains(&scored), "{scored} of 3000 mutated requests scored");
+        let case = |rng: &mut ww_model::rng::Rng, out: &mut Vec<u8>| mutate(&seeds[rng.below(2)], rng, out);
+        // Accepted: decodes within the particle limit (scored unless its frame is not in the ring).
+        let accepted = |b: &[u8]| ScoreRequest::decode(b).is_ok_and(|r| r.particles() <= 64);
+        let property = |b: &[u8]| score_request(&mut service, &ring, b);
+        let scored = run_counting("score request service", 3_000, 21, case, property, accepted);
+        assert!((150..2_900).contains(&scored), "{scored} of 3000 mutated requests decode within the limit");
     }
 
     #[test]
     fn plugin_modules_load_without_panics() {
         let engine = PluginEngine::new(Limits { frame_deadline_ms: 50, memory_mib: 64 }).unwrap();
-        let mut loaded = 0;
         // Half the cases keep the module's length (byte changes only), so section sizes still
         // add up and the mutations reach code, names and data, not just the section headers.
         let case = |rng: &mut ww_model::rng::Rng, out: &mut Vec<u8>| {
@@ -113,10 +106,8 @@ mod tests {
                 }
             }
         };
-        run("plugin module", 300, 22, case, |b| {
-            plugin_module(&engine, b);
-            loaded += usize::from(engine.load(b).is_ok());
-        });
+        let loaded =
+            run_counting("plugin module", 300, 22, case, |b| plugin_module(&engine, b), |b| engine.load(b).is_ok());
         // Both sides of validation are reached (mutations in data and names still load).
         assert!((10..290).contains(&loaded), "{loaded} of 300 mutated modules load");
     }

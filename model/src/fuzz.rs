@@ -148,6 +148,24 @@ fn round_trips<E: std::fmt::Debug>(encoded: &[u8], again: impl Fn(&[u8]) -> Resu
     }
 }
 
+/// [`run`], counting the cases `accepted` says the code under test took: a bounded run should
+/// reach both sides of a validator, so callers check the count is neither 0 nor `cases`.
+pub fn run_counting(
+    name: &str,
+    cases: usize,
+    seed: u64,
+    mutate_case: impl FnMut(&mut Rng, &mut Vec<u8>),
+    mut property: impl FnMut(&[u8]),
+    mut accepted: impl FnMut(&[u8]) -> bool,
+) -> usize {
+    let mut n = 0;
+    run(name, cases, seed, mutate_case, |b| {
+        property(b);
+        n += usize::from(accepted(b));
+    });
+    n
+}
+
 /// Raw frames: decoding never panics; what decodes re-encodes to an equal frame of a consistent size.
 pub fn raw_frame(bytes: &[u8]) {
     if let Ok(f) = RawFrame::decode(bytes) {
@@ -264,18 +282,9 @@ mod tests {
     #[test]
     fn booth_files_parse_without_panics() {
         let shipped = include_str!("../../config/booth.toml");
-        let mut valid = 0;
-        run(
-            "booth.toml",
-            3_000,
-            5,
-            |rng, out| mutate_text(shipped, rng, out),
-            |b| {
-                booth_toml(b);
-                valid +=
-                    usize::from(crate::config::Booth::from_toml(&String::from_utf8_lossy(b), Path::new("f")).is_ok());
-            },
-        );
+        let accepted = |b: &[u8]| crate::config::Booth::from_toml(&String::from_utf8_lossy(b), Path::new("f")).is_ok();
+        let valid =
+            run_counting("booth.toml", 3_000, 5, |rng, out| mutate_text(shipped, rng, out), booth_toml, accepted);
         // Both sides of the validator are reached.
         assert!((300..2_700).contains(&valid), "{valid} of 3000 mutated booth files validate");
     }

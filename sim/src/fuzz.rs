@@ -39,7 +39,7 @@ pub fn motion_csv(bytes: &[u8]) {
 
 #[cfg(test)]
 mod tests {
-    use ww_model::fuzz::{mutate_text, run};
+    use ww_model::fuzz::{mutate_text, run_counting};
 
     use super::*;
 
@@ -54,19 +54,11 @@ mod tests {
         files.extend(
             ["point-keyframes.toml", "punch-csv.toml"].map(|f| shipped(&format!("config/scenarios/examples/{f}"))),
         );
-        let mut valid = 0;
-        run(
-            "scenario",
-            4_000,
-            11,
-            |rng, out| mutate_text(&files[rng.below(files.len())], rng, out),
-            |b| {
-                scenario_toml(b);
-                valid += usize::from(
-                    Scenario::from_toml(&String::from_utf8_lossy(b), Path::new("config/scenarios/f.toml")).is_ok(),
-                );
-            },
-        );
+        let case =
+            |rng: &mut ww_model::rng::Rng, out: &mut Vec<u8>| mutate_text(&files[rng.below(files.len())], rng, out);
+        let accepted =
+            |b: &[u8]| Scenario::from_toml(&String::from_utf8_lossy(b), Path::new("config/scenarios/f.toml")).is_ok();
+        let valid = run_counting("scenario", 4_000, 11, case, scenario_toml, accepted);
         assert!((400..3_600).contains(&valid), "{valid} of 4000 mutated scenarios validate");
     }
 
@@ -81,17 +73,8 @@ mod tests {
         let small =
             format!("{}MOTION\nFrames: 20\n{frame_time}\n{}\n", &full[..motion], rest[first..first + 20].join("\n"));
         assert!(Bvh::parse(&small, Path::new("small.bvh")).is_ok(), "the seed input is valid");
-        let mut valid = 0;
-        run(
-            "bvh",
-            1_500,
-            12,
-            |rng, out| mutate_text(&small, rng, out),
-            |b| {
-                bvh(b);
-                valid += usize::from(Bvh::parse(&String::from_utf8_lossy(b), Path::new("f.bvh")).is_ok());
-            },
-        );
+        let accepted = |b: &[u8]| Bvh::parse(&String::from_utf8_lossy(b), Path::new("f.bvh")).is_ok();
+        let valid = run_counting("bvh", 1_500, 12, |rng, out| mutate_text(&small, rng, out), bvh, accepted);
         assert!((100..1_450).contains(&valid), "{valid} of 1500 mutated BVH files parse");
     }
 
@@ -99,19 +82,9 @@ mod tests {
     fn csv_motion_parses_without_panics() {
         let text = shipped("config/scenarios/examples/punch-3s.csv");
         let small: String = text.lines().take(12).flat_map(|l| [l, "\n"]).collect();
-        let mut valid = 0;
-        run(
-            "csv",
-            3_000,
-            13,
-            |rng, out| mutate_text(&small, rng, out),
-            |b| {
-                motion_csv(b);
-                valid += usize::from(
-                    csv::parse(&String::from_utf8_lossy(b), Path::new("f.csv"), Units::Cm, UpAxis::Y).is_ok(),
-                );
-            },
-        );
+        let accepted =
+            |b: &[u8]| csv::parse(&String::from_utf8_lossy(b), Path::new("f.csv"), Units::Cm, UpAxis::Y).is_ok();
+        let valid = run_counting("csv", 3_000, 13, |rng, out| mutate_text(&small, rng, out), motion_csv, accepted);
         assert!((300..2_900).contains(&valid), "{valid} of 3000 mutated CSV files parse");
     }
 }

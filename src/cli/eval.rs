@@ -31,6 +31,10 @@ pub struct EvalArgs {
     /// Keep the proportions fixed (no online length estimate).
     #[arg(long)]
     fixed_lengths: bool,
+    /// The tracker's random seed instead of the booth's `[tracker] seed` (the arms' results move
+    /// by centimetres from seed to seed: compare changes over several).
+    #[arg(long)]
+    seed: Option<u64>,
     /// Leave a camera out of every round (repeatable).
     #[arg(long = "mute", value_name = "CAMERA")]
     mute: Vec<String>,
@@ -46,7 +50,10 @@ pub struct EvalArgs {
 
 impl EvalArgs {
     pub fn run(self) -> anyhow::Result<ExitCode> {
-        let booth = self.booth.load()?;
+        let mut booth = self.booth.load()?;
+        if let Some(seed) = self.seed {
+            booth.file.tracker.seed = seed;
+        }
         for m in &self.mute {
             booth.camera(m)?;
         }

@@ -191,3 +191,32 @@ pub fn start_agent(router: &Router, camera: &str, extra: &[&str]) -> Proc {
     proc.wait_stderr(&format!("agent {camera}: ready"), Duration::from_secs(30));
     proc
 }
+
+/// The shipped booth with a longer round deadline (a loaded 2-core machine), written to `dir`.
+pub fn booth_with_longer_deadline(dir: &TempDir) -> String {
+    let text = std::fs::read_to_string(root().join("config/booth.toml"))
+        .unwrap()
+        .replace("round_deadline_ms = 100", "round_deadline_ms = 200");
+    let path = dir.0.join("booth.toml");
+    std::fs::write(&path, text).unwrap();
+    path.to_str().unwrap().to_owned()
+}
+
+/// `ww sim publish` of gestures in lockstep through `endpoint`, once three agents and the
+/// tracker are there; `extra` adds arguments (`--repeat`, `--booth FILE`, ...).
+pub fn lockstep_sim(netns: Option<&str>, endpoint: &str, extra: &[&str]) -> Proc {
+    let mut args = vec![
+        "sim",
+        "publish",
+        "--scenario",
+        "gestures",
+        "--lockstep",
+        "--wait-agents",
+        "3",
+        "--wait-tracker",
+        "--connect",
+        endpoint,
+    ];
+    args.extend_from_slice(extra);
+    Proc::spawn_in(netns, "sim", &args)
+}
