@@ -279,7 +279,11 @@ impl BoothRunArgs {
         )?;
         router.wait_for("router: ready", ready)?;
         nodes.0.push(router);
-        let common = ["--booth", booth_file.as_str(), "--connect", endpoint.as_str()];
+        // All on one machine: peers, so frames and scores go straight from node to node over
+        // loopback instead of through the router: 12.2 and 13.5 fps against 11.0 and 11.2 as
+        // clients (`ww demo --seconds 30`, alternating runs). Across PCs nodes are the router's
+        // clients (docs/reliability.md).
+        let common = ["--booth", booth_file.as_str(), "--connect", endpoint.as_str(), "--mode", "peer"];
         let cameras: Vec<String> = booth.cameras().iter().map(|c| c.name.clone()).collect();
         for cam in &cameras {
             let mut args = vec!["agent", "--camera", cam.as_str()];
