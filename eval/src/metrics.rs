@@ -66,6 +66,8 @@ pub struct FrameErrors {
     pub angle_deg: [f64; 4],
     /// Head centre error, cm.
     pub head_cm: f64,
+    /// The estimated and the true head centre, mm (where a wrong lock-on sits).
+    pub head_mm: [[f64; 3]; 2],
     /// Whether the tracker said it tracked.
     pub tracking: bool,
     /// The tracker's best scores: root, left and right shoulder, left and right elbow.
@@ -97,6 +99,7 @@ pub fn frame_errors(
         ]
         .map(|a| if a.is_finite() { a } else { 180.0 }),
         head_cm: estimate.head.distance(truth.head) / 10.0,
+        head_mm: [estimate.head, truth.head].map(|p| (p * 10.0).round().to_array().map(|v| v / 10.0)),
         tracking,
         best_scores,
     }
