@@ -9,7 +9,7 @@
 mod support;
 
 use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use support::{Proc, client_of, free_port};
 use zenoh::Wait;
@@ -56,16 +56,9 @@ fn the_viewer_shows_the_booth_live_and_switches_a_plugin_in_chromium() {
         .stderr(Stdio::piped())
         .spawn()
         .expect("node starts (Debian: apt install nodejs npm)");
-    let deadline = Instant::now() + Duration::from_secs(180);
-    let status = loop {
-        if let Some(s) = node.try_wait().unwrap() {
-            break s;
-        }
-        if Instant::now() > deadline {
-            let _ = node.kill();
-            panic!("the browser check did not finish within 180 s");
-        }
-        std::thread::sleep(Duration::from_millis(100));
+    let Some(status) = support::exit_within(&mut node, Duration::from_secs(180)) else {
+        let _ = node.kill();
+        panic!("the browser check did not finish within 180 s");
     };
     let out = node.wait_with_output().unwrap();
     let (stdout, stderr) = (String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));

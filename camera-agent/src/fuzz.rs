@@ -13,8 +13,8 @@ use crate::plugin::{Candidate, Limits, PluginEngine, StageConfig, shipped};
 use crate::service::ScoringService;
 
 /// Score requests: always a reply, never a panic; it names the request (or 0 when unreadable)
-/// and says "malformed" exactly when the request does not decode.
-pub fn score_request(service: &mut ScoringService, ring: &RwLock<Ring>, bytes: &[u8]) {
+/// and says "malformed" exactly when the request does not decode. Returns whether it was scored.
+pub fn score_request(service: &mut ScoringService, ring: &RwLock<Ring>, bytes: &[u8]) -> bool {
     let reply = service.handle(bytes, ring);
     match ScoreRequest::decode(bytes) {
         Ok(r) => {
@@ -26,14 +26,16 @@ pub fn score_request(service: &mut ScoringService, ring: &RwLock<Ring>, bytes: &
         }
         Err(_) => assert!(matches!(reply.result, Err(ScoreError::Malformed { .. })), "{reply:?}"),
     }
+    reply.result.is_ok()
 }
 
-/// Plugin modules: loading, and starting what loads on a small frame, never panic.
-pub fn plugin_module(engine: &PluginEngine, bytes: &[u8]) {
-    if let Ok(code) = engine.load(bytes) {
-        let config = StageConfig { width: 32, height: 24, channels: 3, params: Vec::new() };
-        let _ = Candidate::prepare(engine, code, &config);
-    }
+/// Plugin modules: loading, and starting what loads on a small frame, never panic. Returns
+/// whether the module loaded.
+pub fn plugin_module(engine: &PluginEngine, bytes: &[u8]) -> bool {
+    let Ok(code) = engine.load(bytes) else { return false };
+    let config = StageConfig { width: 32, height: 24, channels: 3, params: Vec::new() };
+    let _ = Candidate::prepare(engine, code, &config);
+    true
 }
 
 /// The shipped booth's `left` camera as an agent holds it: a scoring service (64 particles at
@@ -63,7 +65,7 @@ pub fn scoring_fixture() -> Result<(ScoringService, RwLock<Ring>), String> {
 mod tests {
     #![allow(clippy::unwrap_used)]
 
-    use ww_model::fuzz::{mutate, run_counting};
+    use ww_model::fuzz::{mutate, run};
     use ww_model::quadric::Ellipsoid;
     use ww_model::wire::{FrameSelector, ScoreMode, WireEllipsoid};
 
@@ -82,11 +84,8 @@ mod tests {
             ScoreRequest::new(2, FrameSelector::Latest, ScoreMode::WholeBody, 3, vec![head; 9]).encode(),
         ];
         let case = |rng: &mut ww_model::rng::Rng, out: &mut Vec<u8>| mutate(&seeds[rng.below(2)], rng, out);
-        // Accepted: decodes within the particle limit (scored unless its frame is not in the ring).
-        let accepted = |b: &[u8]| ScoreRequest::decode(b).is_ok_and(|r| r.particles() <= 64);
-        let property = |b: &[u8]| score_request(&mut service, &ring, b);
-        let scored = run_counting("score request service", 3_000, 21, case, property, accepted);
-        assert!((150..2_900).contains(&scored), "{scored} of 3000 mutated requests decode within the limit");
+        let scored = run("score request service", 3_000, 21, case, |b| score_request(&mut service, &ring, b));
+        assert!((150..2_900).contains(&scored), "{scored} of 3000 mutated requests scored");
     }
 
     #[test]
@@ -106,8 +105,7 @@ mod tests {
                 }
             }
         };
-        let loaded =
-            run_counting("plugin module", 300, 22, case, |b| plugin_module(&engine, b), |b| engine.load(b).is_ok());
+        let loaded = run("plugin module", 300, 22, case, |b| plugin_module(&engine, b));
         // Both sides of validation are reached (mutations in data and names still load).
         assert!((10..290).contains(&loaded), "{loaded} of 300 mutated modules load");
     }

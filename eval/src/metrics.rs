@@ -37,15 +37,13 @@ impl Distribution {
         }
         let mean = samples.iter().sum::<f64>() / n as f64;
         let std = (samples.iter().map(|s| (s - mean).powi(2)).sum::<f64>() / n as f64).sqrt();
-        let mut sorted = samples.to_vec();
-        sorted.sort_by(f64::total_cmp);
-        let at = |q: f64| sorted[((n as f64 - 1.0) * q).round() as usize];
+        let [median, p95] = ww_model::stats::quantiles(samples.iter().copied(), [0.5, 0.95]);
         let within = |t: f64| samples.iter().filter(|&&s| s <= t).count() as f64 / n as f64;
         Self {
             mean,
             std,
-            median: at(0.5),
-            p95: at(0.95),
+            median,
+            p95,
             within_5: within(5.0),
             within_10: within(10.0),
             within_15: within(15.0),

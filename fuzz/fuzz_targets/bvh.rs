@@ -1,2 +1,4 @@
 #![no_main]
-libfuzzer_sys::fuzz_target!(|data: &[u8]| ww_sim::fuzz::bvh(data));
+libfuzzer_sys::fuzz_target!(|data: &[u8]| {
+    let _accepted = ww_sim::fuzz::bvh(data);
+});

@@ -12,5 +12,5 @@ static FIXTURE: LazyLock<Mutex<(ScoringService, RwLock<Ring>)>> =
 libfuzzer_sys::fuzz_target!(|data: &[u8]| {
     let mut f = FIXTURE.lock().unwrap_or_else(|e| e.into_inner());
     let (service, ring) = &mut *f;
-    score_request(service, ring, data);
+    let _scored = score_request(service, ring, data);
 });

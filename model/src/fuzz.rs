@@ -121,23 +121,30 @@ fn number_spans(text: &str) -> Vec<(usize, usize)> {
 
 /// Runs `property` on `cases` mutations (`mutate_case` builds each from the rng), seeded, so a
 /// failure is reproducible; a panic is re-raised after printing the case (hex, first 256 bytes).
+/// Returns how many cases the property says the code under test accepted: a bounded run should
+/// reach both sides of a validator, so callers check the count is neither 0 nor `cases`.
 pub fn run(
     name: &str,
     cases: usize,
     seed: u64,
     mut mutate_case: impl FnMut(&mut Rng, &mut Vec<u8>),
-    mut property: impl FnMut(&[u8]),
-) {
+    mut property: impl FnMut(&[u8]) -> bool,
+) -> usize {
     let mut rng = Rng::new(seed);
     let mut input = Vec::new();
+    let mut accepted = 0;
     for case in 0..cases {
         mutate_case(&mut rng, &mut input);
-        if let Err(panic) = catch_unwind(AssertUnwindSafe(|| property(&input))) {
-            let hex: String = input.iter().take(256).map(|b| format!("{b:02x}")).collect();
-            eprintln!("fuzz {name}: case {case} of seed {seed} failed; input ({} bytes): {hex}", input.len());
-            resume_unwind(panic);
+        match catch_unwind(AssertUnwindSafe(|| property(&input))) {
+            Ok(took) => accepted += usize::from(took),
+            Err(panic) => {
+                let hex: String = input.iter().take(256).map(|b| format!("{b:02x}")).collect();
+                eprintln!("fuzz {name}: case {case} of seed {seed} failed; input ({} bytes): {hex}", input.len());
+                resume_unwind(panic);
+            }
         }
     }
+    accepted
 }
 
 /// Decoding an encoding and encoding it again gives the same bytes (NaN-safe, unlike `==`).
@@ -148,67 +155,50 @@ fn round_trips<E: std::fmt::Debug>(encoded: &[u8], again: impl Fn(&[u8]) -> Resu
     }
 }
 
-/// [`run`], counting the cases `accepted` says the code under test took: a bounded run should
-/// reach both sides of a validator, so callers check the count is neither 0 nor `cases`.
-pub fn run_counting(
-    name: &str,
-    cases: usize,
-    seed: u64,
-    mutate_case: impl FnMut(&mut Rng, &mut Vec<u8>),
-    mut property: impl FnMut(&[u8]),
-    mut accepted: impl FnMut(&[u8]) -> bool,
-) -> usize {
-    let mut n = 0;
-    run(name, cases, seed, mutate_case, |b| {
-        property(b);
-        n += usize::from(accepted(b));
-    });
-    n
-}
-
-/// Raw frames: decoding never panics; what decodes re-encodes to an equal frame of a consistent size.
-pub fn raw_frame(bytes: &[u8]) {
-    if let Ok(f) = RawFrame::decode(bytes) {
-        round_trips(&f.encode(), |b| RawFrame::decode(b).map(|f| f.encode()));
-        assert_eq!(f.pixels.len(), f.width as usize * f.height as usize * f.format.channels(), "{f:?}");
-    }
+/// Raw frames: decoding never panics; what decodes re-encodes to an equal frame of a consistent
+/// size. Each property returns whether the input was accepted.
+pub fn raw_frame(bytes: &[u8]) -> bool {
+    let Ok(f) = RawFrame::decode(bytes) else { return false };
+    round_trips(&f.encode(), |b| RawFrame::decode(b).map(|f| f.encode()));
+    assert_eq!(f.pixels.len(), f.width as usize * f.height as usize * f.format.channels(), "{f:?}");
+    true
 }
 
 /// Feature frames: as raw frames, and the bits cover the image.
-pub fn feature_frame(bytes: &[u8]) {
-    if let Ok(f) = FeatureFrame::decode(bytes) {
-        round_trips(&f.encode(), |b| FeatureFrame::decode(b).map(|f| f.encode()));
-        let mut image = Vec::new();
-        f.unpack(&mut image);
-        assert_eq!(image.len(), f.width as usize * f.height as usize);
-    }
+pub fn feature_frame(bytes: &[u8]) -> bool {
+    let Ok(f) = FeatureFrame::decode(bytes) else { return false };
+    round_trips(&f.encode(), |b| FeatureFrame::decode(b).map(|f| f.encode()));
+    let mut image = Vec::new();
+    f.unpack(&mut image);
+    assert_eq!(image.len(), f.width as usize * f.height as usize);
+    true
 }
 
 /// Score requests: never panic; what decodes splits into whole particles and round-trips.
-pub fn score_request(bytes: &[u8]) {
-    if let Ok(r) = ScoreRequest::decode(bytes) {
-        assert_eq!(r.particles() * usize::from(r.parts_per_particle), r.ellipsoids.len());
-        round_trips(&r.encode(), |b| ScoreRequest::decode(b).map(|r| r.encode()));
-    }
+pub fn score_request(bytes: &[u8]) -> bool {
+    let Ok(r) = ScoreRequest::decode(bytes) else { return false };
+    assert_eq!(r.particles() * usize::from(r.parts_per_particle), r.ellipsoids.len());
+    round_trips(&r.encode(), |b| ScoreRequest::decode(b).map(|r| r.encode()));
+    true
 }
 
 /// Score replies: never panic; what decodes round-trips.
-pub fn score_reply(bytes: &[u8]) {
-    if let Ok(r) = ScoreReply::decode(bytes) {
-        round_trips(&r.encode(), |b| ScoreReply::decode(b).map(|r| r.encode()));
-    }
+pub fn score_reply(bytes: &[u8]) -> bool {
+    let Ok(r) = ScoreReply::decode(bytes) else { return false };
+    round_trips(&r.encode(), |b| ScoreReply::decode(b).map(|r| r.encode()));
+    true
 }
 
 /// Booth files: parsing and validation never panic; a booth that validates gives every camera a
 /// pinhole view with finite intrinsics.
-pub fn booth_toml(bytes: &[u8]) {
+pub fn booth_toml(bytes: &[u8]) -> bool {
     let text = String::from_utf8_lossy(bytes);
-    if let Ok(booth) = crate::config::Booth::from_toml(&text, Path::new("fuzz.toml")) {
-        for camera in booth.cameras() {
-            let view = booth.pinhole(camera);
-            assert!(view.fx_px.is_finite() && view.fy_px.is_finite() && view.cx_px.is_finite(), "{view:?}");
-        }
+    let Ok(booth) = crate::config::Booth::from_toml(&text, Path::new("fuzz.toml")) else { return false };
+    for camera in booth.cameras() {
+        let view = booth.pinhole(camera);
+        assert!(view.fx_px.is_finite() && view.fy_px.is_finite() && view.cx_px.is_finite(), "{view:?}");
     }
+    true
 }
 
 #[cfg(test)]
@@ -244,7 +234,16 @@ mod tests {
     #[test]
     fn a_broken_property_is_reported() {
         let caught = catch_unwind(|| {
-            run("demo", 100, 1, |rng, out| mutate(b"abc", rng, out), |b| assert!(b.len() < 4, "too long"));
+            run(
+                "demo",
+                100,
+                1,
+                |rng, out| mutate(b"abc", rng, out),
+                |b| {
+                    assert!(b.len() < 4, "too long");
+                    true
+                },
+            );
         });
         assert!(caught.is_err(), "a mutation longer than 3 bytes must be found");
     }
@@ -282,9 +281,7 @@ mod tests {
     #[test]
     fn booth_files_parse_without_panics() {
         let shipped = include_str!("../../config/booth.toml");
-        let accepted = |b: &[u8]| crate::config::Booth::from_toml(&String::from_utf8_lossy(b), Path::new("f")).is_ok();
-        let valid =
-            run_counting("booth.toml", 3_000, 5, |rng, out| mutate_text(shipped, rng, out), booth_toml, accepted);
+        let valid = run("booth.toml", 3_000, 5, |rng, out| mutate_text(shipped, rng, out), booth_toml);
         // Both sides of the validator are reached.
         assert!((300..2_700).contains(&valid), "{valid} of 3000 mutated booth files validate");
     }

@@ -6,7 +6,7 @@
 //! - [`body`]: the upper-body model (sizes, pose, forward kinematics, joint limits).
 //! - [`quat`]: quaternion helpers of the transition function.
 //! - [`config`]: the booth file, config/booth.toml, parsed and validated.
-//! - [`rng`]: a seeded generator shared by the sim and the tracker.
+//! - [`rng`]: a seeded generator shared by the sim and the tracker; [`stats`]: quantiles.
 //! - [`keys`]: every Zenoh key expression; [`wire`]: versioned postcard payloads.
 //! - [`fuzz`]: bounded fuzzing (mutations, a runner, the decoders' properties).
 //!
@@ -20,4 +20,5 @@ pub mod keys;
 pub mod quadric;
 pub mod quat;
 pub mod rng;
+pub mod stats;
 pub mod wire;

@@ -195,7 +195,8 @@ fn parts_repeated_across_particles_and_frames_score_as_if_new() {
                 assert_eq!(fast, slow, "{} frame {frame}", view.name);
                 assert_eq!(fast_body, slow_body, "{} frame {frame}", view.name);
             }
-            // A root round (no occlusion, two parts) between arm rounds, as the tracker sends.
+            // A parts-mode round (no occlusion, a shorter particle) between arm rounds, as the
+            // tracker's root rounds come between them.
             let (mut fast, mut slow) = ([PartCounts::default(); 2], [PartCounts::default(); 2]);
             scorer.score_particle(&maps, &shared, false, &mut fast);
             reference::score_particle(&scorer, &maps, &shared, false, &mut slow);

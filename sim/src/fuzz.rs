@@ -10,36 +10,36 @@ use crate::scenario::{Scenario, Units, UpAxis};
 
 /// Scenario files: parsing and validation never panic; an accepted scenario has frames and
 /// finite times.
-pub fn scenario_toml(bytes: &[u8]) {
+pub fn scenario_toml(bytes: &[u8]) -> bool {
     let text = String::from_utf8_lossy(bytes);
-    if let Ok(s) = Scenario::from_toml(&text, Path::new("config/scenarios/fuzz.toml")) {
-        let last = s.frame_count() - 1;
-        assert!(s.time_of(last).is_finite(), "{s:?}");
-    }
+    let Ok(s) = Scenario::from_toml(&text, Path::new("config/scenarios/fuzz.toml")) else { return false };
+    let last = s.frame_count() - 1;
+    assert!(s.time_of(last).is_finite(), "{s:?}");
+    true
 }
 
 /// BVH motion: parsing never panics; every frame of an accepted file has a position per joint.
-pub fn bvh(bytes: &[u8]) {
+pub fn bvh(bytes: &[u8]) -> bool {
     let text = String::from_utf8_lossy(bytes);
-    if let Ok(b) = Bvh::parse(&text, Path::new("fuzz.bvh")) {
-        for frame in [0, b.frame_count() - 1] {
-            assert_eq!(b.positions(frame).len(), b.joints.len());
-        }
+    let Ok(b) = Bvh::parse(&text, Path::new("fuzz.bvh")) else { return false };
+    for frame in [0, b.frame_count() - 1] {
+        assert_eq!(b.positions(frame).len(), b.joints.len());
     }
+    true
 }
 
 /// CSV motion: parsing never panics; an accepted file has increasing times.
-pub fn motion_csv(bytes: &[u8]) {
+pub fn motion_csv(bytes: &[u8]) -> bool {
     let text = String::from_utf8_lossy(bytes);
-    if let Ok(track) = csv::parse(&text, Path::new("fuzz.csv"), Units::Cm, UpAxis::Y) {
-        assert!(track.times_s.windows(2).all(|w| w[0] < w[1]), "times must increase");
-        assert_eq!(track.times_s.len(), track.frames.len());
-    }
+    let Ok(track) = csv::parse(&text, Path::new("fuzz.csv"), Units::Cm, UpAxis::Y) else { return false };
+    assert!(track.times_s.windows(2).all(|w| w[0] < w[1]), "times must increase");
+    assert_eq!(track.times_s.len(), track.frames.len());
+    true
 }
 
 #[cfg(test)]
 mod tests {
-    use ww_model::fuzz::{mutate_text, run_counting};
+    use ww_model::fuzz::{mutate_text, run};
 
     use super::*;
 
@@ -56,9 +56,7 @@ mod tests {
         );
         let case =
             |rng: &mut ww_model::rng::Rng, out: &mut Vec<u8>| mutate_text(&files[rng.below(files.len())], rng, out);
-        let accepted =
-            |b: &[u8]| Scenario::from_toml(&String::from_utf8_lossy(b), Path::new("config/scenarios/f.toml")).is_ok();
-        let valid = run_counting("scenario", 4_000, 11, case, scenario_toml, accepted);
+        let valid = run("scenario", 4_000, 11, case, scenario_toml);
         assert!((400..3_600).contains(&valid), "{valid} of 4000 mutated scenarios validate");
     }
 
@@ -73,8 +71,7 @@ mod tests {
         let small =
             format!("{}MOTION\nFrames: 20\n{frame_time}\n{}\n", &full[..motion], rest[first..first + 20].join("\n"));
         assert!(Bvh::parse(&small, Path::new("small.bvh")).is_ok(), "the seed input is valid");
-        let accepted = |b: &[u8]| Bvh::parse(&String::from_utf8_lossy(b), Path::new("f.bvh")).is_ok();
-        let valid = run_counting("bvh", 1_500, 12, |rng, out| mutate_text(&small, rng, out), bvh, accepted);
+        let valid = run("bvh", 1_500, 12, |rng, out| mutate_text(&small, rng, out), bvh);
         assert!((100..1_450).contains(&valid), "{valid} of 1500 mutated BVH files parse");
     }
 
@@ -82,9 +79,7 @@ mod tests {
     fn csv_motion_parses_without_panics() {
         let text = shipped("config/scenarios/examples/punch-3s.csv");
         let small: String = text.lines().take(12).flat_map(|l| [l, "\n"]).collect();
-        let accepted =
-            |b: &[u8]| csv::parse(&String::from_utf8_lossy(b), Path::new("f.csv"), Units::Cm, UpAxis::Y).is_ok();
-        let valid = run_counting("csv", 3_000, 13, |rng, out| mutate_text(&small, rng, out), motion_csv, accepted);
+        let valid = run("csv", 3_000, 13, |rng, out| mutate_text(&small, rng, out), motion_csv);
         assert!((300..2_900).contains(&valid), "{valid} of 3000 mutated CSV files parse");
     }
 }

@@ -89,7 +89,6 @@ impl BenchCommand {
 
 /// `ww bench pipeline`: one booth run a particle count, then the table.
 fn pipeline(particles: &[usize], seconds: f64, booth_run: &super::demo::BoothRunArgs) -> anyhow::Result<()> {
-    use super::demo::percentile;
     let stop = ww_net::stop_on_signal();
     let mut rows = Vec::new();
     for &n in particles {
@@ -102,20 +101,11 @@ fn pipeline(particles: &[usize], seconds: f64, booth_run: &super::demo::BoothRun
         if stop.load(std::sync::atomic::Ordering::Relaxed) {
             anyhow::bail!("stopped");
         }
-        // fps over the frames since the first tracked one (not the start-up or the empty booth).
-        let tracked_s = watch.first_hands.map_or(0.0, |t| t.elapsed().as_secs_f64());
-        let fps = watch.tracking.1.saturating_sub(1) as f64 / tracked_s.max(1e-9);
-        let lat = &watch.arrival_ms;
+        // fps over the frames with truth (not the start-up, the empty booth or the shutdown).
+        let fps = watch.tracked_fps();
+        let [p50, p90, p99] = ww_model::stats::quantiles(watch.arrival_ms.iter().copied(), [0.5, 0.9, 0.99]);
         let err = ww_eval::metrics::Distribution::of(&watch.errors_cm);
-        rows.push((
-            n,
-            watch.tracking.1,
-            fps,
-            percentile(lat, 0.5),
-            percentile(lat, 0.9),
-            percentile(lat, 0.99),
-            err.mean,
-        ));
+        rows.push((n, watch.tracking.1, fps, p50, p90, p99, err.mean));
     }
     let pacing = if booth_run.realtime() { "real time (frames skipped when behind)" } else { "lockstep (every frame)" };
     println!("pipeline end to end, {pacing}, {seconds:.0} s a run; latency: frame capture to ww/hands at an app");

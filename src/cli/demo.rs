@@ -167,15 +167,22 @@ pub(crate) struct Watch {
     /// Frames with truth tracked, and all frames with truth.
     pub(crate) tracking: (usize, usize),
     latency_ms: Vec<f64>,
-    /// Capture to arrival of `ww/hands` here, per message, ms.
+    /// Capture to arrival of `ww/hands` here, per message with truth, ms.
     pub(crate) arrival_ms: Vec<f64>,
-    /// When the first `ww/hands` with truth arrived.
-    pub(crate) first_hands: Option<Instant>,
+    /// When the first and the last `ww/hands` with truth arrived.
+    tracked_span: Option<(Instant, Instant)>,
     last_status: Option<Value>,
     last_hands: Option<LastHands>,
 }
 
 impl Watch {
+    /// Frames with truth a second, from the first to the last (start-up and shutdown left out).
+    pub(crate) fn tracked_fps(&self) -> f64 {
+        self.tracked_span.map_or(0.0, |(first, last)| {
+            self.tracking.1.saturating_sub(1) as f64 / (last - first).as_secs_f64().max(1e-9)
+        })
+    }
+
     fn truth(&mut self, v: &Value) {
         let j = &v["joints_mm"];
         if let (Some(f), Some(l), Some(r)) = (v["frame"].as_u64(), palm(&j["left_palm"]), palm(&j["right_palm"])) {
@@ -191,12 +198,13 @@ impl Watch {
         else {
             return;
         };
-        if let Some(capture_us) = v["capture_time_us"].as_u64() {
-            self.arrival_ms.push(ww_model::wire::now_us().saturating_sub(capture_us) as f64 / 1000.0);
-        }
         let err = self.truth.get(&f).map(|t| [dist_cm(l, t[0]), dist_cm(r, t[1])]);
         if let Some(e) = err {
-            self.first_hands.get_or_insert_with(Instant::now);
+            if let Some(capture_us) = v["capture_time_us"].as_u64() {
+                self.arrival_ms.push(ww_model::wire::now_us().saturating_sub(capture_us) as f64 / 1000.0);
+            }
+            let now = Instant::now();
+            self.tracked_span = Some((self.tracked_span.map_or(now, |(first, _)| first), now));
             self.errors_cm.extend(e);
             self.tracking.1 += 1;
             if v["tracking"].as_bool() == Some(true) {
@@ -391,7 +399,7 @@ impl BoothRunArgs {
 
 fn summary(w: &Watch, elapsed_s: f64) -> String {
     let d = ww_eval::metrics::Distribution::of(&w.errors_cm);
-    let at = |q: f64| percentile(&w.latency_ms, q);
+    let [p50, p99] = ww_model::stats::quantiles(w.latency_ms.iter().copied(), [0.5, 0.99]);
     let frames = w.tracking.1;
     format!(
         "\nsummary: {frames} frames with truth in {elapsed_s:.0} s ({:.1} fps)\n  hand error, cm   mean {:.2}  std {:.2}  <5cm {:.1}%  <10cm {:.1}%  <20cm {:.1}%\n  tracking          {:.1}% of frames\n  latency, ms       p50 {:.0}  p99 {:.0} (capture to ww/hands)",
@@ -402,14 +410,7 @@ fn summary(w: &Watch, elapsed_s: f64) -> String {
         100.0 * d.within_10,
         100.0 * d.within_20,
         100.0 * w.tracking.0 as f64 / frames.max(1) as f64,
-        at(0.5),
-        at(0.99),
+        p50,
+        p99,
     )
-}
-
-/// The `q` quantile (0 to 1) of `samples`, nearest rank; 0 when empty.
-pub(crate) fn percentile(samples: &[f64], q: f64) -> f64 {
-    let mut v = samples.to_vec();
-    v.sort_by(f64::total_cmp);
-    v.get(((v.len() as f64 - 1.0) * q).round() as usize).copied().unwrap_or(0.0)
 }

@@ -30,11 +30,8 @@ impl ViewerArgs {
     pub fn run(self) -> anyhow::Result<ExitCode> {
         let booth = self.booth.load()?;
         let keys = ww_model::keys::Keys::new(&self.prefix)?;
-        let plugins: Vec<PluginFile> = shipped::NAMES
-            .iter()
-            .filter_map(|&name| shipped::by_name(name).map(|wasm| PluginFile { name: name.to_owned(), wasm }))
-            .collect();
-        let viewer = Arc::new(Viewer::new(BoothView::of(&booth, &keys, &self.rest, Vec::new()), plugins)?);
+        let plugins = shipped::ALL.iter().map(|&(name, wasm)| PluginFile { name: name.to_owned(), wasm }).collect();
+        let viewer = Arc::new(Viewer::new(BoothView::of(&booth, &keys, &self.rest), plugins)?);
         let rt = ww_net::runtime().context("cannot start the viewer's runtime")?;
         rt.block_on(async move {
             let listener = tokio::net::TcpListener::bind(self.listen).await.with_context(|| {

@@ -66,18 +66,13 @@ impl Proc {
 
     /// Waits for the process to exit by itself, then returns its stdout.
     pub fn wait_output(mut self, timeout: Duration) -> (std::process::ExitStatus, String) {
-        let start = Instant::now();
-        loop {
-            if let Some(status) = self.child.try_wait().expect("try_wait") {
-                let mut out = String::new();
-                if let Some(mut o) = self.child.stdout.take() {
-                    std::io::Read::read_to_string(&mut o, &mut out).ok();
-                }
-                return (status, out);
-            }
-            assert!(start.elapsed() < timeout, "{} did not exit within {timeout:?}", self.name);
-            std::thread::sleep(Duration::from_millis(20));
+        let status = exit_within(&mut self.child, timeout)
+            .unwrap_or_else(|| panic!("{} did not exit within {timeout:?}", self.name));
+        let mut out = String::new();
+        if let Some(mut o) = self.child.stdout.take() {
+            std::io::Read::read_to_string(&mut o, &mut out).ok();
         }
+        (status, out)
     }
 
     /// Whether it is still running.
@@ -103,6 +98,21 @@ impl Drop for Proc {
     fn drop(&mut self) {
         let _ = self.child.kill();
         let _ = self.child.wait();
+    }
+}
+
+/// The child's exit status once it exits, or None after `timeout` (std has no timed wait, so
+/// this polls every 20 ms).
+pub fn exit_within(child: &mut Child, timeout: Duration) -> Option<std::process::ExitStatus> {
+    let start = Instant::now();
+    loop {
+        if let Some(status) = child.try_wait().expect("try_wait") {
+            return Some(status);
+        }
+        if start.elapsed() > timeout {
+            return None;
+        }
+        std::thread::sleep(Duration::from_millis(20));
     }
 }
 

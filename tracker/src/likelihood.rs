@@ -55,13 +55,18 @@ impl Pooled {
         if self.boundary == 0 { 0.0 } else { self.matched as f64 / self.boundary as f64 }
     }
 
+    /// The share of feature pixels inside the projected part (0 when it covered none).
+    pub fn filled(&self) -> f64 {
+        if self.inside > 0 { self.inside_feature as f64 / self.inside as f64 } else { 0.0 }
+    }
+
     /// The part score in 0..1 (0 when no camera saw an edge of it).
     pub fn score(&self, cfg: &LikelihoodConfig) -> f64 {
         if self.boundary == 0 {
             return 0.0;
         }
         let edge = self.edge();
-        let filled = if self.inside > 0 { self.inside_feature as f64 / self.inside as f64 } else { 0.0 };
+        let filled = self.filled();
         let interior = match cfg.interior {
             Interior::Empty if self.inside > 0 => 1.0 - filled,
             Interior::Empty => 0.0,

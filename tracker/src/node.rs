@@ -183,8 +183,6 @@ pub fn run(
 }
 
 fn percentiles(samples: &VecDeque<f64>, last: f64) -> Latency {
-    let mut v: Vec<f64> = samples.iter().copied().collect();
-    v.sort_by(f64::total_cmp);
-    let at = |q: f64| v.get(((v.len() as f64 - 1.0) * q).round() as usize).copied().unwrap_or(0.0);
-    Latency { last, p50: at(0.5), p99: at(0.99) }
+    let [p50, p99] = ww_model::stats::quantiles(samples.iter().copied(), [0.5, 0.99]);
+    Latency { last, p50, p99 }
 }

@@ -9,7 +9,7 @@ use ww_model::body::{
 };
 use ww_model::config::{Booth, LikelihoodConfig, Scheme, TrackerConfig, TransitionConfig, WholeEstimate};
 use ww_model::quadric::Ellipsoid;
-use ww_model::wire::{ScoreMode, Scores, WireEllipsoid};
+use ww_model::wire::{PartCounts, ScoreMode, Scores, WireEllipsoid};
 
 use crate::filter::{Estimate, Filter, Regime};
 use crate::lengths::Lengths;
@@ -465,15 +465,12 @@ fn push_hypotheses(
 fn pool_arms(round: &Round, particles: usize, out: &mut Vec<Pooled>) {
     out.clear();
     out.resize(particles, Pooled::default());
-    for reply in &round.replies {
+    for (reply, chunks) in well_formed(round, ARM_PARTS, particles) {
         let s = &reply.scores;
-        if usize::from(s.parts_per_particle) != ARM_PARTS
-            || s.parts.len() != particles * ARM_PARTS
-            || s.bodies.len() != particles
-        {
+        if s.bodies.len() != particles {
             continue;
         }
-        for (i, (chunk, body)) in s.parts.chunks_exact(ARM_PARTS).zip(&s.bodies).enumerate() {
+        for (i, (chunk, body)) in chunks.zip(&s.bodies).enumerate() {
             out[i].add(&chunk[2]);
             out[i].add(&chunk[3]);
             out[i].add_body(body, s.feature_total);
@@ -522,13 +519,9 @@ fn root_scores(
         v.clear();
         v.resize(particles, Pooled::default());
     }
-    for reply in &round.replies {
-        let s = &reply.scores;
-        if usize::from(s.parts_per_particle) != ROOT_PARTS || s.parts.len() != particles * ROOT_PARTS {
-            continue;
-        }
+    for (reply, chunks) in well_formed(round, ROOT_PARTS, particles) {
         let sees_above = side.is_none_or(|side| side.contains(&reply.camera));
-        for (i, chunk) in s.parts.chunks_exact(ROOT_PARTS).enumerate() {
+        for (i, chunk) in chunks.enumerate() {
             pooled[i].add(&chunk[0]);
             pooled[i].add(&chunk[1]);
             if sees_above {
@@ -537,23 +530,32 @@ fn root_scores(
         }
     }
     scores.clear();
-    scores.extend(pooled.iter().zip(above.iter()).map(|(p, a)| {
-        let filled = if a.inside > 0 { a.inside_feature as f64 / a.inside as f64 } else { 0.0 };
-        p.score(lik) * (1.0 - filled).powf(lik.root_above_weight)
-    }));
+    scores.extend(
+        pooled.iter().zip(above.iter()).map(|(p, a)| p.score(lik) * (1.0 - a.filled()).powf(lik.root_above_weight)),
+    );
+}
+
+/// The replies whose counts have the shape asked for (`ppp` parts for each of `particles`), with
+/// their counts a particle at a time; a reply of another shape (a confused or hostile agent)
+/// is ignored.
+fn well_formed(
+    round: &Round,
+    ppp: usize,
+    particles: usize,
+) -> impl Iterator<Item = (&CameraReply, std::slice::ChunksExact<'_, PartCounts>)> {
+    round.replies.iter().filter_map(move |reply| {
+        let s = &reply.scores;
+        (usize::from(s.parts_per_particle) == ppp && s.parts.len() == particles * ppp)
+            .then(|| (reply, s.parts.chunks_exact(ppp)))
+    })
 }
 
 /// Pools every answering camera's counts per particle (its `ppp` parts together).
 fn pool(round: &Round, ppp: usize, particles: usize, out: &mut Vec<Pooled>) {
     out.clear();
     out.resize(particles, Pooled::default());
-    for reply in &round.replies {
-        let s = &reply.scores;
-        if usize::from(s.parts_per_particle) != ppp || s.parts.len() != particles * ppp {
-            // A reply of the wrong shape (a confused or hostile agent) is ignored.
-            continue;
-        }
-        for (i, chunk) in s.parts.chunks_exact(ppp).enumerate() {
+    for (_, chunks) in well_formed(round, ppp, particles) {
+        for (i, chunk) in chunks.enumerate() {
             for c in chunk {
                 out[i].add(c);
             }

@@ -1,6 +1,7 @@
 //! What the page needs to know about the booth: where each camera is and how it projects, the
 //! key expressions to subscribe to, and the shipped plugins it can switch to.
 
+use glam::DMat4;
 use serde::Serialize;
 use ww_model::body::JOINT_NAMES;
 use ww_model::config::Booth;
@@ -84,29 +85,23 @@ const BONES: [[&str; 2]; 9] = [
 ];
 
 impl BoothView {
-    /// The view of `booth` under `keys`, reached through `rest_url`, offering `plugins`.
-    pub fn of(booth: &Booth, keys: &Keys, rest_url: &str, plugins: Vec<String>) -> Self {
+    /// The view of `booth` under `keys`, reached through `rest_url`; no plugins until the
+    /// [`crate::Viewer`] that serves it fills them in.
+    pub fn of(booth: &Booth, keys: &Keys, rest_url: &str) -> Self {
         let cameras = booth
             .cameras()
             .iter()
             .map(|camera| {
                 let pinhole = booth.pinhole(camera);
-                // Rows of K [R | T]: K's columns times camera_from_world's top three rows.
-                let m = pinhole.camera_from_world();
-                let k = pinhole.k();
-                let mut rows = [[0.0; 4]; 3];
-                for (r, row) in rows.iter_mut().enumerate() {
-                    for (c, v) in row.iter_mut().enumerate() {
-                        *v = (0..3).map(|i| k.col(i)[r] * m.col(c)[i]).sum();
-                    }
-                }
-                let centre = m.inverse().transform_point3(glam::DVec3::ZERO);
+                // K [R | T] is the top three rows of [K 0; 0 1] camera_from_world.
+                let p = DMat4::from_mat3(pinhole.k()) * pinhole.camera_from_world();
+                let rows = [0, 1, 2].map(|r| p.row(r).to_array());
                 CameraView {
                     name: camera.name.clone(),
                     width_px: pinhole.width_px,
                     height_px: pinhole.height_px,
                     pixel_from_world: rows,
-                    position_mm: centre.to_array(),
+                    position_mm: camera.centre_in_world_mm().to_array(),
                     preview: keys.cam_preview(&camera.name),
                     feature: keys.cam_feature(&camera.name),
                     plugin: keys.cam_plugin(&camera.name),
@@ -132,7 +127,7 @@ impl BoothView {
                 truth: keys.sim_truth(),
             },
             cameras,
-            plugins,
+            plugins: Vec::new(),
             joints: JOINT_NAMES.to_vec(),
             bones: BONES.to_vec(),
         }
@@ -156,7 +151,7 @@ mod tests {
     #[test]
     fn the_projection_matrix_projects_as_the_pinhole_camera() {
         let booth = booth();
-        let view = BoothView::of(&booth, &Keys::default(), "http://127.0.0.1:8000/", vec![]);
+        let view = BoothView::of(&booth, &Keys::default(), "http://127.0.0.1:8000/");
         assert_eq!(view.rest_url, "http://127.0.0.1:8000");
         assert_eq!(view.cameras.len(), booth.cameras().len());
         for (camera, cv) in booth.cameras().iter().zip(&view.cameras) {
@@ -180,7 +175,7 @@ mod tests {
     fn the_subscriptions_cover_what_the_page_shows_and_not_the_raw_frames() {
         let booth = booth();
         for keys in [Keys::default(), Keys::new("lab/booth1").unwrap()] {
-            let view = BoothView::of(&booth, &keys, "http://127.0.0.1:8000", vec![]);
+            let view = BoothView::of(&booth, &keys, "http://127.0.0.1:8000");
             let subs: Vec<KeyExpr> = view.streams.subscribe.iter().map(|s| KeyExpr::new(s.clone()).unwrap()).collect();
             let covered = |key: &str| {
                 let k = KeyExpr::new(key.to_owned()).unwrap();

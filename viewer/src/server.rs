@@ -56,7 +56,8 @@ pub struct Viewer {
 }
 
 impl Viewer {
-    /// A viewer of `booth` offering `plugins`; checks that the REST address is usable.
+    /// A viewer of `booth` offering `plugins` (listed in its `booth.json`); checks that the REST
+    /// address is usable.
     pub fn new(mut booth: BoothView, plugins: Vec<PluginFile>) -> Result<Self, ViewerError> {
         let url = &booth.rest_url;
         let bad = |problem| Err(ViewerError::RestUrl { url: url.clone(), problem });
@@ -131,7 +132,7 @@ mod tests {
     fn view(url: &str) -> BoothView {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../config/booth.toml");
         let booth = ww_model::config::Booth::load(&path).unwrap();
-        BoothView::of(&booth, &ww_model::keys::Keys::default(), url, vec![])
+        BoothView::of(&booth, &ww_model::keys::Keys::default(), url)
     }
 
     #[test]

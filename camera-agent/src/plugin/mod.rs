@@ -25,16 +25,12 @@ pub mod shipped {
     /// The statistical background model.
     pub const SILHOUETTE: &[u8] = include_bytes!("../../../plugins/dist/silhouette.wasm");
 
-    /// Every shipped plugin's name.
-    pub const NAMES: [&str; 3] = ["motion-edge", "hough-lines", "silhouette"];
+    /// Every shipped plugin, by name.
+    pub const ALL: [(&str, &[u8]); 3] =
+        [("motion-edge", MOTION_EDGE), ("hough-lines", HOUGH_LINES), ("silhouette", SILHOUETTE)];
 
     /// A shipped plugin by name.
     pub fn by_name(name: &str) -> Option<&'static [u8]> {
-        match name {
-            "motion-edge" => Some(MOTION_EDGE),
-            "hough-lines" => Some(HOUGH_LINES),
-            "silhouette" => Some(SILHOUETTE),
-            _ => None,
-        }
+        ALL.iter().find(|(n, _)| *n == name).map(|&(_, wasm)| wasm)
     }
 }
