@@ -194,15 +194,22 @@ pub fn publish(
     let mut seq = 0u64;
     // Real time: tick t is due at start + t * period.
     let mut tick = 0u64;
+    // The scene frame of wire frame `seq` (`None`: the empty booth), or `Err` past the end.
+    let scene_of = |seq: u64| match seq.checked_sub(opts.empty_frames) {
+        Some(k) if k >= n && !opts.repeat => Err(()),
+        Some(k) => Ok(Some(k % n)),
+        None => Ok(None),
+    };
+    // The wire frame already rendered into `buffers` (lockstep renders the next frame while
+    // the last is being tracked, as a camera exposes its next frame meanwhile).
+    let mut rendered: Option<u64> = None;
     while !stop.load(Ordering::Relaxed) {
-        let scene = seq.checked_sub(opts.empty_frames);
-        let frame = match scene {
-            Some(k) if k >= n && !opts.repeat => break,
-            Some(k) => Some(k % n),
-            None => None,
-        };
+        let Ok(frame) = scene_of(seq) else { break };
+        if rendered != Some(seq) {
+            render_all(sim, frame, &mut buffers);
+        }
+        // Stamped when the frame is complete, as a camera driver stamps a frame it delivers.
         let capture_us = now_us();
-        render_all(sim, frame, &mut buffers);
         for (cam, publisher) in publishers.iter().enumerate() {
             let (w, h) = sim.frame_size(cam);
             let raw = RawFrame::new(
@@ -228,6 +235,10 @@ pub fn publish(
         }
         match opts.pacing {
             Pacing::Lockstep => {
+                if let Ok(next) = scene_of(seq + 1) {
+                    render_all(sim, next, &mut buffers);
+                    rendered = Some(seq + 1);
+                }
                 let (lock, cvar) = &*acks;
                 let guard = lock.lock().unwrap_or_else(|e| e.into_inner());
                 // Frame seq + 1 may go out once frame seq + 1 - in_flight is processed.

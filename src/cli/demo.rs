@@ -6,7 +6,7 @@
 
 use std::collections::BTreeMap;
 use std::io::{BufRead, BufReader};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitCode, Stdio};
 use std::sync::atomic::Ordering;
 use std::sync::mpsc;
@@ -17,6 +17,11 @@ use serde_json::Value;
 use zenoh::Wait;
 
 use super::args::BoothArg;
+
+/// `nice`, to start the synthetic booth at a lower priority.
+const NICE: &str = "/usr/bin/nice";
+/// The synthetic booth's niceness in the demo.
+const SIM_NICE: &str = "10";
 
 /// Demo arguments.
 #[derive(Debug, clap::Args)]
@@ -75,8 +80,21 @@ struct Node {
 
 impl Node {
     fn spawn(name: &str, args: &[&str], verbose: bool) -> anyhow::Result<Self> {
+        Self::spawn_at(name, args, verbose, None)
+    }
+
+    /// The same at a lower priority (`nice`, when the system has it).
+    fn spawn_at(name: &str, args: &[&str], verbose: bool, nice: Option<&str>) -> anyhow::Result<Self> {
         let exe = std::env::current_exe().context("cannot find the ww executable")?;
-        let mut child = Command::new(exe)
+        let mut command = match nice.filter(|_| Path::new(NICE).exists()) {
+            Some(n) => {
+                let mut c = Command::new(NICE);
+                c.args(["-n", n]).arg(exe);
+                c
+            }
+            None => Command::new(exe),
+        };
+        let mut child = command
             .args(args)
             .env(ww_net::STOP_ON_STDIN_EOF, "1")
             .stdin(Stdio::piped())
@@ -346,7 +364,9 @@ impl BoothRunArgs {
         if seconds.is_some() {
             args.push("--repeat");
         }
-        let sim = Node::spawn("sim", &args, v)?;
+        // The booth stands in for the cameras, which have their own hardware: it renders in
+        // the time the agents and the tracker leave rather than competing with them for it.
+        let sim = Node::spawn_at("sim", &args, v, Some(SIM_NICE))?;
         nodes.0.push(sim);
         eprintln!("demo: publishing {scenario}; Ctrl-C stops");
 

@@ -93,6 +93,19 @@ pub struct Filter<S: Space> {
     /// Best score to start tracking from a search (None: the tracking threshold), and the
     /// searching frames after which the tracking threshold does.
     pub acquire: Option<(f64, u32)>,
+    /// The explorers form a swarm that searches beside the track: half of them are drawn
+    /// around the best explorer of the last frame that lay away from the estimate, half
+    /// anywhere (the search's own rule, 4.3.1, on a few particles), and they count from the
+    /// frame after they were drawn: they take part in the resampling but not in that frame's
+    /// estimate. For the root: a swarm climbs to a better place far faster than independent
+    /// draws find it, and one lucky draw must not move the whole body.
+    pub explorer_swarm: bool,
+    /// The best explorer away from the estimate in the last update (the swarm's anchor).
+    swarm_anchor: Option<S::State>,
+    /// The explorers' stride in the last transition (0: none).
+    explore_stride: usize,
+    /// The weights the estimate uses when explorers wait.
+    estimate_weights: Vec<f64>,
     searching_frames: u32,
     estimate_mode: Estimate,
     rng: Rng,
@@ -126,6 +139,10 @@ impl<S: Space> Filter<S> {
             best_score: 0.0,
             losses: 0,
             acquire: None,
+            explorer_swarm: false,
+            swarm_anchor: None,
+            explore_stride: 0,
+            estimate_weights: Vec::new(),
             searching_frames: 0,
             estimate_mode,
             rng,
@@ -154,9 +171,15 @@ impl<S: Space> Filter<S> {
         self.before.clone_from(&self.particles);
         self.frame_start = self.last_estimate;
         let own = if self.regime == Regime::Tracking { self.velocity } else { self.space.still() };
+        self.explore_stride = Self::explore_stride(t);
+        let anchor = if self.explorer_swarm { self.swarm_anchor } else { None };
         for (i, p) in self.particles.iter_mut().enumerate() {
             *p = if Self::is_explorer(i, t) {
-                self.space.random(&mut self.rng)
+                match anchor {
+                    // Every other explorer climbs from the anchor.
+                    Some(a) if (i / self.explore_stride).is_multiple_of(2) => self.space.near(&a, &mut self.rng),
+                    _ => self.space.random(&mut self.rng),
+                }
             } else {
                 self.space.propagate(p, &own, parent, t, &mut self.rng)
             };
@@ -165,10 +188,13 @@ impl<S: Space> Filter<S> {
 
     /// Positions the transition draws anywhere (see [`Self::propagate`]).
     pub fn is_explorer(i: usize, t: &TransitionConfig) -> bool {
-        t.explore_share > 0.0 && {
-            let stride = (1.0 / t.explore_share).round().max(1.0) as usize;
-            i % stride == stride - 1
-        }
+        let stride = Self::explore_stride(t);
+        stride > 0 && i % stride == stride - 1
+    }
+
+    /// Every `stride`-th particle explores (0: none).
+    fn explore_stride(t: &TransitionConfig) -> usize {
+        if t.explore_share > 0.0 { (1.0 / t.explore_share).round().max(1.0) as usize } else { 0 }
     }
 
     /// Draws the particles at the explorer positions anywhere (the partner filter of a
@@ -252,6 +278,7 @@ impl<S: Space> Filter<S> {
             self.estimate = self.particles[best_i];
             self.velocity = self.space.still();
             self.last_estimate = self.estimate;
+            self.note_swarm();
             adapted_keep(&self.weights, &mut self.keep);
             let anchor = self.particles[best_i];
             for (i, p) in self.particles.iter_mut().enumerate() {
@@ -268,33 +295,62 @@ impl<S: Space> Filter<S> {
         self.regime = Regime::Tracking;
         self.searching_frames = 0;
         self.ever_tracked = true;
+        let stride = self.explore_stride;
+        let estimate_weights = if self.explorer_swarm && stride > 0 && self.weights.len() >= stride {
+            self.estimate_weights.clone_from(&self.weights);
+            for w in self.estimate_weights.iter_mut().skip(stride - 1).step_by(stride) {
+                *w = 0.0;
+            }
+            &self.estimate_weights
+        } else {
+            &self.weights
+        };
         self.estimate = match self.estimate_mode {
             Estimate::Cluster => {
                 let (space, particles) = (&self.space, &self.particles);
                 heaviest_cluster(
-                    &self.weights,
+                    estimate_weights,
                     |a, b| space.distance(&particles[a], &particles[b]),
                     space.cluster_radius(),
                     &mut self.order,
                     &mut self.members,
                 );
-                self.space.mean(&self.particles, &self.weights, &self.members)
+                self.space.mean(&self.particles, estimate_weights, &self.members)
             }
             Estimate::Mean => {
                 self.members.clear();
                 self.members.extend(0..self.particles.len());
-                self.space.mean(&self.particles, &self.weights, &self.members)
+                self.space.mean(&self.particles, estimate_weights, &self.members)
             }
         };
         self.velocity =
             if was_tracking { self.space.motion(&self.last_estimate, &self.estimate) } else { self.space.still() };
         self.last_estimate = self.estimate;
+        self.note_swarm();
         systematic(&self.weights, &mut self.rng, &mut self.indices);
         self.origin.clone_from(&self.indices);
         self.before.clear();
         self.before.extend(self.indices.iter().map(|&i| self.particles[i]));
         std::mem::swap(&mut self.particles, &mut self.before);
         self.regime
+    }
+
+    /// Keeps the best scored explorer that lies away from the estimate as the swarm's anchor
+    /// (none when every explorer is near it: the swarm then starts anew anywhere).
+    fn note_swarm(&mut self) {
+        let stride = self.explore_stride;
+        if !self.explorer_swarm || stride == 0 {
+            return;
+        }
+        let away = 3.0 * self.space.cluster_radius();
+        let mut best: Option<(f64, usize)> = None;
+        for i in (stride - 1..self.particles.len()).step_by(stride) {
+            let w = self.weights[i];
+            if best.is_none_or(|(b, _)| w > b) && self.space.distance(&self.particles[i], &self.estimate) > away {
+                best = Some((w, i));
+            }
+        }
+        self.swarm_anchor = best.map(|(_, i)| self.particles[i]);
     }
 
     fn best_index(&self) -> usize {
@@ -477,6 +533,44 @@ mod tests {
         let e = run();
         assert!((e - 30.0).abs() < 3.0, "the broad mode carries more weight: {e}");
         assert_eq!(e, run(), "same seed, same result");
+    }
+
+    #[test]
+    fn a_swarm_leaves_a_wrong_place_for_a_better_one_a_frame_after_finding_it() {
+        let lik = likelihood();
+        // A wrong place at 20 (0.85) and the right one at 80 (1.0).
+        let bimodal = |f: &Filter<Line>| -> Vec<f64> {
+            let g = |p: f64, at: f64| (-((p - at) / 3.0).powi(2)).exp();
+            f.particles().iter().map(|&p| (0.85 * g(p, 20.0)).max(g(p, 80.0))).collect()
+        };
+        let run = |share: f64| {
+            let t = TransitionConfig { explore_share: share, ..transition() };
+            let mut f = Filter::new(Line, 200, 9, Estimate::Cluster);
+            f.explorer_swarm = true;
+            f.seed_estimate(20.0);
+            let mut found = None;
+            for frame in 0..90 {
+                f.propagate(&0.0, &t);
+                let s = bimodal(&f);
+                let before = f.estimate;
+                // The first frame an explorer is the best particle: the estimate stays.
+                let best = (0..s.len()).max_by(|&a, &b| s[a].total_cmp(&s[b])).unwrap_or(0);
+                let explorer_first = found.is_none() && Filter::<Line>::is_explorer(best, &t) && s[best] > 0.9;
+                f.update(&s, &lik);
+                if explorer_first {
+                    assert!((f.estimate - before).abs() < 5.0, "moved with the explorer: {before} -> {}", f.estimate);
+                    found = Some(frame);
+                }
+                if (f.estimate - 80.0).abs() < 3.0 {
+                    return (Some(frame), found);
+                }
+            }
+            (None, found)
+        };
+        assert_eq!(run(0.0).0, None, "without explorers the wrong place holds");
+        let (moved, found) = run(0.05);
+        let (moved, found) = (moved.expect("the swarm finds the better place"), found.expect("an explorer found it"));
+        assert!(moved > found && moved <= found + 3, "found at {found}, moved at {moved}");
     }
 
     #[test]

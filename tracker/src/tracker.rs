@@ -3,10 +3,11 @@
 //! scheme (one round, six parts with occlusion). Scoring goes through a [`Transport`], so the
 //! same code runs against Zenoh agents, in-process agents (`ww eval`) or a test double.
 
-use glam::DQuat;
+use glam::{DQuat, DVec3};
 use ww_model::body::{
     BodyDims, JointLimits, Joints, Proportions, Side, TorsoFrame, UpperBodyPose, forward, lower_arm, upper_arm,
 };
+use ww_model::camera::PinholeCamera;
 use ww_model::config::{Booth, LikelihoodConfig, Scheme, TrackerConfig, TransitionConfig, WholeEstimate};
 use ww_model::quadric::Ellipsoid;
 use ww_model::wire::{PartCounts, ScoreMode, Scores, WireEllipsoid};
@@ -96,8 +97,28 @@ pub struct Tracker {
     above: Vec<Pooled>,
     /// Cameras whose view of the space above the head counts (None: every camera).
     side_cameras: Option<Vec<String>>,
+    /// Every camera's working view: a head must lie in all of them (empty: no constraint).
+    views: Vec<PinholeCamera>,
     scores: Vec<f64>,
     log: RoundLog,
+}
+
+/// The constraint that a head lies in every camera's view (the booth's tracking volume):
+/// the scores of heads outside any camera's frame are set to 0. Without it a head seen by
+/// one camera alone slides along that camera's rays onto the person, where it scores as well
+/// as the right place does in that one view (tall-long-arms, seed 2: a root locked 147 cm
+/// off, out of the ceiling and right cameras' frames, because only the left camera's counts
+/// were pooled for it).
+fn out_of_view_scores_nothing(views: &[PinholeCamera], heads: impl Iterator<Item = DVec3>, scores: &mut [f64]) {
+    if views.is_empty() {
+        return;
+    }
+    for (score, head) in scores.iter_mut().zip(heads) {
+        let seen = views.iter().all(|v| v.camera_point(head).z > 0.0 && v.contains(v.project_world_to_pixel(head)));
+        if !seen {
+            *score = 0.0;
+        }
+    }
 }
 
 fn swing_filter(limit: ww_model::body::SwingLimit, side: Side, n: usize, seed: u64) -> Filter<SwingSpace> {
@@ -113,6 +134,7 @@ impl Tracker {
             booth.file.body.proportions,
             booth.file.body.default_height_mm,
         );
+        t.views = booth.cameras().iter().map(|c| booth.pinhole(c)).collect();
         // The space above the head is seen against the background only by cameras looking
         // across the booth: from above, it lies over the head itself.
         t.side_cameras = Some(
@@ -149,6 +171,7 @@ impl Tracker {
         });
         let mut root = Filter::new(root_space, p.root, seed, Estimate::Cluster);
         root.acquire = Some((cfg.likelihood.root_acquire_threshold, cfg.likelihood.acquire_patience_frames));
+        root.explorer_swarm = true;
         Self {
             root,
             shoulders: [
@@ -167,6 +190,7 @@ impl Tracker {
             pooled: Vec::new(),
             above: Vec::new(),
             side_cameras: None,
+            views: Vec::new(),
             scores: Vec::new(),
             log: RoundLog::default(),
         }
@@ -213,10 +237,11 @@ impl Tracker {
         let t = &cfg.transition;
         let lik = &cfg.likelihood;
 
-        // Root phase: head and shoulders ellipsoids of every root particle. The root does not
-        // explore: the head is always in view, and a far-off explorer that scores well for a
-        // frame would move the whole body (it recovers by the searching regime instead).
-        self.root.propagate(&(glam::DVec3::ZERO, 0.0), &TransitionConfig { explore_share: 0.0, ..*t });
+        // Root phase: head and shoulders ellipsoids of every root particle. The root's explorers
+        // are a swarm searching beside the track (`explorer_swarm`): a wrong place the root
+        // locked on (a shadow) is left once the swarm finds a better one, and a far-off explorer
+        // that scores well once does not move the whole body.
+        self.root.propagate(&(glam::DVec3::ZERO, 0.0), &TransitionConfig { explore_share: t.root_explore_share, ..*t });
         self.ellipsoids.clear();
         for r in self.root.particles() {
             let torso = TorsoFrame::new(&dims, r.head_mm, r.yaw_rad);
@@ -229,6 +254,8 @@ impl Tracker {
         let (pooled, above) = (&mut self.pooled, &mut self.above);
         let side = self.side_cameras.as_deref();
         root_scores(&round, self.root.particles().len(), lik, side, [pooled, above], &mut self.scores);
+        let heads = self.root.particles().iter().map(|r| r.head_mm);
+        out_of_view_scores_nothing(&self.views, heads, &mut self.scores);
         self.root.update(&self.scores, lik);
         let Root { head_mm, yaw_rad } = self.root.estimate;
         let torso = TorsoFrame::new(&dims, head_mm, yaw_rad);
@@ -367,6 +394,7 @@ impl Tracker {
         }
         self.scores.clear();
         self.scores.extend(self.pooled.iter().map(|p| p.body_score(&cfg.likelihood)));
+        out_of_view_scores_nothing(&self.views, whole.particles().iter().map(|p| p.head_mm), &mut self.scores);
         whole.update(&self.scores, &cfg.likelihood);
         let pose = whole.estimate;
         let t = whole.tracking();
@@ -653,5 +681,21 @@ mod tests {
         bad.replies[0].scores.parts.pop();
         root_scores(&bad, 2, &lik, None, [&mut pooled, &mut above], &mut scores);
         assert_eq!(pooled[0].boundary, 300);
+    }
+
+    #[test]
+    fn a_head_out_of_any_cameras_frame_scores_nothing() {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+        let booth = Booth::load(&root.join("config/booth.toml")).expect("the shipped booth");
+        let tracker = Tracker::new(&booth);
+        assert_eq!(tracker.views.len(), 3);
+        // tall-long-arms' head, and where seed 2 once locked: seen by the left camera only.
+        let heads = [DVec3::new(0.0, 1828.0, 1100.0), DVec3::new(-1000.0, 2050.0, 2195.0)];
+        let mut scores = vec![0.7, 0.6];
+        out_of_view_scores_nothing(&tracker.views, heads.into_iter(), &mut scores);
+        assert_eq!(scores, [0.7, 0.0]);
+        let mut scores = vec![0.7, 0.6];
+        out_of_view_scores_nothing(&[], heads.into_iter(), &mut scores);
+        assert_eq!(scores, [0.7, 0.6], "no views, no constraint");
     }
 }

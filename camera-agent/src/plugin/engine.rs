@@ -1,5 +1,5 @@
 //! The wasmtime engine of an agent and compiled plugins: one engine (epoch interruption, the
-//! pooling allocator, a 1 ms epoch ticker), plugins compiled and checked against the ABI once.
+//! pooling allocator, a 5 ms epoch ticker), plugins compiled and checked against the ABI once.
 
 use std::sync::Arc;
 use std::time::Duration;
@@ -15,8 +15,11 @@ use super::instance::read_string;
 
 /// The ABI version this host speaks (plugins/README.md).
 pub const ABI_VERSION: u32 = 1;
-/// Epoch tick, the granularity of deadlines.
-const TICK: Duration = Duration::from_millis(1);
+/// Epoch tick, the granularity of deadlines. 5 ms, not 1: three agents waking a thousand times a
+/// second each cost about 5 % of an agent's CPU on two cores, and a 50 ms deadline needs no finer
+/// grain.
+const TICK_MS: u64 = 5;
+const TICK: Duration = Duration::from_millis(TICK_MS);
 /// Instances the pool holds at once (active, candidate, fallback, probes).
 const POOL_INSTANCES: u32 = 16;
 
@@ -168,7 +171,7 @@ impl PluginEngine {
 
     /// Epoch ticks for a budget in ms.
     pub(crate) fn ticks(&self, ms: u64) -> u64 {
-        ms.max(1)
+        ms.div_ceil(TICK_MS).max(1)
     }
 
     /// Compiles and checks a plugin: a WebAssembly module with the ABI's exports and version.

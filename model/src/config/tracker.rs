@@ -172,13 +172,24 @@ pub struct TransitionConfig {
     /// Share of each arm filter's (and the whole-body filter's) particles drawn anywhere in the
     /// allowed set every frame instead of from the transition, so a better-scoring place
     /// elsewhere is found even while the filter tracks a wrong one (0 is the thesis's filter;
-    /// the root never explores).
+    /// the root has its own share).
     #[serde(default = "default_explore")]
     pub explore_share: f64,
+    /// Share of the root's (head and shoulders) particles drawn anywhere in the booth every
+    /// frame while it tracks. A root that locked on a wrong place (a shadow) is found wrong
+    /// when an explorer scores better elsewhere: resampling then moves particles there, and
+    /// the estimate follows a frame later, once those copies scored well too (a single
+    /// explorer never moves the estimate by itself). Off by default (docs/tracker.md: it cost
+    /// walk-and-wave more than it gained once heads out of view score nothing).
+    #[serde(default = "default_root_explore")]
+    pub root_explore_share: f64,
 }
 
 fn default_explore() -> f64 {
     0.1
+}
+fn default_root_explore() -> f64 {
+    0.0
 }
 
 impl Default for TransitionConfig {
@@ -190,6 +201,7 @@ impl Default for TransitionConfig {
             position_diffusion_mm: 12.0,
             yaw_diffusion_deg: 2.0,
             explore_share: default_explore(),
+            root_explore_share: default_root_explore(),
         }
     }
 }
