@@ -66,10 +66,18 @@ pub struct FrameErrors {
     pub head_cm: f64,
     /// The estimated and the true head centre, mm (where a wrong lock-on sits).
     pub head_mm: [[f64; 3]; 2],
+    /// The estimated and the true left and right palm, mm (`[[left estimate, left truth],
+    /// [right estimate, right truth]]`: where a lost hand went).
+    pub palms_mm: [[[f64; 3]; 2]; 2],
     /// Whether the tracker said it tracked.
     pub tracking: bool,
     /// The tracker's best scores: root, left and right shoulder, left and right elbow.
     pub best_scores: [f64; 5],
+}
+
+/// A point rounded to 0.1 mm (the JSON stays short).
+fn tenth_mm(p: glam::DVec3) -> [f64; 3] {
+    (p * 10.0).round().to_array().map(|v| v / 10.0)
 }
 
 /// Compares an estimate with the truth.
@@ -97,7 +105,8 @@ pub fn frame_errors(
         ]
         .map(|a| if a.is_finite() { a } else { 180.0 }),
         head_cm: estimate.head.distance(truth.head) / 10.0,
-        head_mm: [estimate.head, truth.head].map(|p| (p * 10.0).round().to_array().map(|v| v / 10.0)),
+        head_mm: [estimate.head, truth.head].map(tenth_mm),
+        palms_mm: [Side::Left, Side::Right].map(|side| [estimate.palm(side), truth.palm(side)].map(tenth_mm)),
         tracking,
         best_scores,
     }

@@ -10,6 +10,7 @@
 
 pub mod booth;
 pub mod person;
+pub mod seen;
 pub mod shapes;
 
 use glam::{DVec2, DVec3};
@@ -18,6 +19,7 @@ use ww_model::rng::Rng;
 
 use crate::scenario::RenderSpec;
 use person::Primitive;
+use seen::Seen;
 
 /// Share of light that is not direct (walls, ceiling).
 const AMBIENT: f64 = 0.38;
@@ -65,6 +67,9 @@ pub struct Scratch {
     tiles: Vec<u64>,
     shadow_cells: Vec<u64>,
     person: Vec<bool>,
+    /// The parts seen from the camera, and from the light.
+    seen: Vec<Seen>,
+    seen_from_light: Vec<Seen>,
 }
 
 /// What a render did (for tests and benchmarks).
@@ -186,6 +191,9 @@ impl Renderer {
             }
             scratch.boxes.push(b);
         }
+        scratch.seen.clear();
+        scratch.seen.extend(prims.iter().map(|p| Seen::new(&p.shape, view.origin)));
+        let seen = &scratch.seen;
         for ty in 0..th {
             for tx in 0..tw {
                 let bits = scratch.tiles[ty * tw + tx];
@@ -206,14 +214,14 @@ impl Renderer {
                             if x < bx0 || x > bx1 || y < by0 || y > by1 {
                                 continue;
                             }
-                            let p = &prims[i];
+                            let shape = &seen[i];
                             stats.person_tests += 1;
-                            if !p.shape.may_hit(view.origin, d, 0.0) {
+                            if !shape.may_hit(d, 0.0) {
                                 continue;
                             }
-                            if let Some((t, normal)) = p.shape.intersect(view.origin, d, t_max) {
+                            if let Some((t, normal)) = shape.intersect(d, t_max) {
                                 t_max = t;
-                                best = Some((t, normal, p.albedo));
+                                best = Some((t, normal, prims[i].albedo));
                             }
                         }
                         stats.traced += 1;
@@ -238,6 +246,9 @@ impl Renderer {
         stats: &mut RenderStats,
     ) {
         let any = self.shadows && self.shadow_grid(prims, &mut scratch.shadow_cells);
+        scratch.seen_from_light.clear();
+        scratch.seen_from_light.extend(prims.iter().map(|p| Seen::new(&p.shape, self.light)));
+        let seen = &scratch.seen_from_light;
         for idx in 0..view.width * view.height {
             if scratch.person[idx] {
                 continue;
@@ -250,9 +261,9 @@ impl Renderer {
                 while rest != 0 {
                     let i = rest.trailing_zeros() as usize;
                     rest &= rest - 1;
-                    let shape = &prims[i].shape;
+                    let shape = &seen[i];
                     stats.shadow_tests += 1;
-                    if shape.may_hit(self.light, dir, 0.0) && shape.intersect(self.light, dir, dist - 1.0).is_some() {
+                    if shape.may_hit(dir, 0.0) && shape.intersect(dir, dist - 1.0).is_some() {
                         colour = view.shadowed[idx];
                         stats.shadow += 1;
                         break;

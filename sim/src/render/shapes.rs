@@ -4,7 +4,7 @@
 use glam::{DMat3, DQuat, DVec3};
 
 /// Hits closer than this to the ray's origin are ignored (mm).
-const EPS: f64 = 1e-6;
+pub(super) const EPS: f64 = 1e-6;
 
 /// A shape in world space, with what its intersection needs precomputed.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -63,6 +63,24 @@ impl EllipsoidShape {
     pub fn bound(&self) -> (DVec3, f64) {
         (self.centre, self.semi.max_element())
     }
+
+    /// Centre, world -> local, local -> world, reciprocal semi-axes (`seen`).
+    pub(super) fn parts(&self) -> (DVec3, DMat3, DMat3, DVec3) {
+        (self.centre, self.to_local, self.to_world, self.inv_semi)
+    }
+}
+
+/// A round cone's terms (`seen`).
+#[derive(Debug, Clone, Copy)]
+pub(super) struct ConeParts {
+    pub a: DVec3,
+    pub b: DVec3,
+    pub ra: f64,
+    pub rb: f64,
+    pub axis: DVec3,
+    pub length: f64,
+    pub sin: f64,
+    pub cos: f64,
 }
 
 /// Spheres at `a` (radius `ra`) and `b` (radius `rb`) and the cone tangent to both.
@@ -122,6 +140,19 @@ impl RoundCone {
     /// A sphere containing it.
     pub fn bound(&self) -> (DVec3, f64) {
         ((self.a + self.b) * 0.5, 0.5 * self.length + self.ra.max(self.rb))
+    }
+
+    pub(super) fn parts(&self) -> ConeParts {
+        ConeParts {
+            a: self.a,
+            b: self.b,
+            ra: self.ra,
+            rb: self.rb,
+            axis: self.axis,
+            length: self.length,
+            sin: self.sin_a,
+            cos: self.cos_a,
+        }
     }
 }
 
