@@ -238,9 +238,10 @@ impl Tracker {
         let lik = &cfg.likelihood;
 
         // Root phase: head and shoulders ellipsoids of every root particle. The root's explorers
-        // are a swarm searching beside the track (`explorer_swarm`): a wrong place the root
-        // locked on (a shadow) is left once the swarm finds a better one, and a far-off explorer
-        // that scores well once does not move the whole body.
+        // (none by default) are a swarm searching beside the track (`explorer_swarm`): a wrong
+        // place the root locked on is left once the swarm finds a better one, and a far-off
+        // explorer that scores well once does not move the whole body. Heads out of any
+        // camera's view score nothing.
         self.root.propagate(&(glam::DVec3::ZERO, 0.0), &TransitionConfig { explore_share: t.root_explore_share, ..*t });
         self.ellipsoids.clear();
         for r in self.root.particles() {

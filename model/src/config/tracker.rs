@@ -176,10 +176,10 @@ pub struct TransitionConfig {
     #[serde(default = "default_explore")]
     pub explore_share: f64,
     /// Share of the root's (head and shoulders) particles drawn anywhere in the booth every
-    /// frame while it tracks. A root that locked on a wrong place (a shadow) is found wrong
-    /// when an explorer scores better elsewhere: resampling then moves particles there, and
-    /// the estimate follows a frame later, once those copies scored well too (a single
-    /// explorer never moves the estimate by itself). Off by default (docs/tracker.md: it cost
+    /// frame while it tracks. A root that locked on a wrong place is found wrong when an
+    /// explorer scores better elsewhere: resampling then moves particles there, and the
+    /// estimate follows a frame later, once those copies scored well too (a single explorer
+    /// never moves the estimate by itself). Off by default (docs/tracker.md: it cost
     /// walk-and-wave more than it gained once heads out of view score nothing).
     #[serde(default = "default_root_explore")]
     pub root_explore_share: f64,
