@@ -68,6 +68,41 @@ fn ground_truth_joints_land_on_person_pixels_in_every_camera() {
 }
 
 #[test]
+fn a_limb_leaving_the_frame_is_drawn_up_to_the_frames_edge() {
+    // tall-long-arms, frames 100 to 115: the hands rise out of the ceiling camera's frame, the
+    // elbows stay in it. Every point of a forearm (elbow to wrist) inside the frame is person.
+    let booth = booth();
+    let sim = sim("tall-long-arms.toml");
+    let cam = &booth.cameras()[0];
+    let (w, h) = sim.frame_size(0);
+    let (mut checked, mut out_of_frame) = (0, 0);
+    for frame in (100..=115).step_by(3) {
+        let truth = sim.truth(frame).joints_mm;
+        let (with, without) = (render(&sim, 0, frame, true), render(&sim, 0, frame, false));
+        for side in [Side::Left, Side::Right] {
+            let (_, elbow, _) = truth.arm(side);
+            let wrist = match side {
+                Side::Left => truth.left_wrist,
+                Side::Right => truth.right_wrist,
+            };
+            let px = cam.project_world_to_pixel(wrist);
+            out_of_frame += usize::from(px.y >= h as f64 || px.x < 0.0 || px.x >= w as f64);
+            for k in 0..=20 {
+                let px = cam.project_world_to_pixel(elbow.lerp(wrist, f64::from(k) / 20.0));
+                if !(px.x >= 2.0 && px.y >= 2.0 && px.x < w as f64 - 3.0 && px.y < h as f64 - 3.0) {
+                    continue;
+                }
+                let i = (px.y.round() as usize * w + px.x.round() as usize) * 3;
+                assert_ne!(with[i..i + 3], without[i..i + 3], "frame {frame} {side:?} forearm at {px}");
+                checked += 1;
+            }
+        }
+    }
+    assert!(out_of_frame >= 4, "the wrists should leave the frame: {out_of_frame}");
+    assert!(checked > 100, "{checked}");
+}
+
+#[test]
 fn rendering_is_deterministic() {
     let a = sim("gestures.toml");
     let b = sim("gestures.toml");

@@ -97,25 +97,28 @@ pub struct Tracker {
     above: Vec<Pooled>,
     /// Cameras whose view of the space above the head counts (None: every camera).
     side_cameras: Option<Vec<String>>,
-    /// Every camera's working view: a head must lie in all of them (empty: no constraint).
+    /// Every camera's working view: a head must lie in two of them (empty: no constraint).
     views: Vec<PinholeCamera>,
     scores: Vec<f64>,
     log: RoundLog,
 }
 
-/// The constraint that a head lies in every camera's view (the booth's tracking volume):
-/// the scores of heads outside any camera's frame are set to 0. Without it a head seen by
-/// one camera alone slides along that camera's rays onto the person, where it scores as well
-/// as the right place does in that one view (tall-long-arms, seed 2: a root locked 147 cm
-/// off, out of the ceiling and right cameras' frames, because only the left camera's counts
-/// were pooled for it).
+/// The constraint that a head lies in the view of at least two cameras (all of them when
+/// there are fewer): the scores of other heads are set to 0. Without it a head seen by one
+/// camera alone slides along that camera's rays onto the person, where it scores as well as
+/// the right place does in that one view (tall-long-arms, seed 2: a root locked 147 cm off,
+/// out of the ceiling and right cameras' frames, because only the left camera's counts were
+/// pooled for it). Two views fix a point; asking for all three kept a person entering at the
+/// booth's edge from being found (walk-and-wave: the head 46 cm off for 27 frames).
 fn out_of_view_scores_nothing(views: &[PinholeCamera], heads: impl Iterator<Item = DVec3>, scores: &mut [f64]) {
-    if views.is_empty() {
+    let needed = views.len().min(2);
+    if needed == 0 {
         return;
     }
     for (score, head) in scores.iter_mut().zip(heads) {
-        let seen = views.iter().all(|v| v.camera_point(head).z > 0.0 && v.contains(v.project_world_to_pixel(head)));
-        if !seen {
+        let seen =
+            views.iter().filter(|v| v.camera_point(head).z > 0.0 && v.contains(v.project_world_to_pixel(head))).count();
+        if seen < needed {
             *score = 0.0;
         }
     }
@@ -685,7 +688,7 @@ mod tests {
     }
 
     #[test]
-    fn a_head_out_of_any_cameras_frame_scores_nothing() {
+    fn a_head_seen_by_fewer_than_two_cameras_scores_nothing() {
         let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
         let booth = Booth::load(&root.join("config/booth.toml")).expect("the shipped booth");
         let tracker = Tracker::new(&booth);

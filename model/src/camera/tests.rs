@@ -296,3 +296,17 @@ fn remap_fixed_equals_the_reference() {
         assert_eq!(fast, reference, "{channels} channels");
     }
 }
+
+#[test]
+fn the_shipped_working_views_have_image_behind_every_pixel() {
+    // A pixel of the pinhole view with no camera pixel behind it is black: a part reaching
+    // there would be scored against nothing (config/booth.toml, `[undistorted]`).
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let booth = crate::config::Booth::load(&root.join("config/booth.toml")).expect("the shipped booth");
+    for cam in booth.cameras() {
+        let table = RemapTable::new(cam, &booth.pinhole(cam));
+        let (w, h) = table.output_size();
+        let uncovered = (0..(w * h) as usize).filter(|&i| !table.is_covered(i)).count();
+        assert_eq!(uncovered, 0, "{}: {uncovered} of {} pixels have no image behind them", cam.name, w * h);
+    }
+}

@@ -181,7 +181,11 @@ impl Renderer {
         scratch.boxes.clear();
         for (i, p) in prims.iter().enumerate() {
             let [s0, s1] = p.shape.hull_spheres();
-            let b = union_box(view.sphere_box(s0.0, s0.1), view.sphere_box(s1.0, s1.1));
+            // The union of the end spheres' images, clipped only then: a limb whose far end is
+            // out of the frame still covers the pixels between its near end and the frame's
+            // edge (clipping each sphere first lost them: tall-long-arms frame 107 rendered the
+            // ceiling camera's forearms cut off past the elbow).
+            let b = view.clip(view.sphere_image(s0.0, s0.1).union(view.sphere_image(s1.0, s1.1)));
             if let Some([x0, x1, y0, y1]) = b {
                 for ty in y0 / TILE..=y1 / TILE {
                     for tx in x0 / TILE..=x1 / TILE {
@@ -398,15 +402,14 @@ impl CameraView {
         view
     }
 
-    /// A pixel box `[x0, x1, y0, y1]` (inclusive, clipped) that holds a sphere's image, or
-    /// `None` if it is outside the frame. The sphere's tangent cone is sampled around its rim
-    /// and each sample projected through the full model; a margin covers the sampling.
-    fn sphere_box(&self, centre: DVec3, radius: f64) -> Option<[usize; 4]> {
+    /// A pixel box (unclipped) that holds a sphere's image. The sphere's tangent cone is
+    /// sampled around its rim and each sample projected through the full model; a margin
+    /// covers the sampling.
+    fn sphere_image(&self, centre: DVec3, radius: f64) -> ImageBox {
         let v = centre - self.origin;
         let dist = v.length();
-        let all = Some([0, self.width - 1, 0, self.height - 1]);
         if dist <= radius * 1.05 {
-            return all;
+            return ImageBox::Everywhere;
         }
         let axis = v / dist;
         let e1 = axis.any_orthonormal_vector();
@@ -417,17 +420,45 @@ impl CameraView {
             let a = f64::from(k) * std::f64::consts::TAU / 16.0;
             let p = centre + (e1 * a.cos() + e2 * a.sin()) * rim;
             if !self.camera.is_in_front(p) {
-                return all;
+                return ImageBox::Everywhere;
             }
             let px = self.camera.project_world_to_pixel(p);
             lo = lo.min(px);
             hi = hi.max(px);
         }
         let margin = 2.0 + 0.03 * (hi - lo).max_element();
+        ImageBox::Box(lo - margin, hi + margin)
+    }
+
+    /// `[x0, x1, y0, y1]` (inclusive) of a box clipped to the frame, or `None` outside it.
+    fn clip(&self, b: ImageBox) -> Option<[usize; 4]> {
         let (w, h) = (self.width as f64, self.height as f64);
-        let (x0, x1) = ((lo.x - margin).max(0.0), (hi.x + margin).min(w - 1.0));
-        let (y0, y1) = ((lo.y - margin).max(0.0), (hi.y + margin).min(h - 1.0));
-        (x0 <= x1 && y0 <= y1).then(|| [x0 as usize, x1.ceil() as usize, y0 as usize, y1.ceil() as usize])
+        match b {
+            ImageBox::Everywhere => Some([0, self.width - 1, 0, self.height - 1]),
+            ImageBox::Box(lo, hi) => {
+                let (x0, x1) = (lo.x.max(0.0), hi.x.min(w - 1.0));
+                let (y0, y1) = (lo.y.max(0.0), hi.y.min(h - 1.0));
+                (x0 <= x1 && y0 <= y1).then(|| [x0 as usize, x1.ceil() as usize, y0 as usize, y1.ceil() as usize])
+            }
+        }
+    }
+}
+
+/// Where a shape's image can lie, pixels, before clipping to the frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum ImageBox {
+    /// Anywhere (the shape reaches behind or around the camera).
+    Everywhere,
+    /// Inside the box from the first corner to the second.
+    Box(DVec2, DVec2),
+}
+
+impl ImageBox {
+    fn union(self, other: Self) -> Self {
+        match (self, other) {
+            (Self::Box(a0, a1), Self::Box(b0, b1)) => Self::Box(a0.min(b0), a1.max(b1)),
+            _ => Self::Everywhere,
+        }
     }
 }
 
@@ -439,14 +470,6 @@ fn shade(albedo: DVec3, normal: DVec3, point: DVec3, light: DVec3, direct: f64) 
     let falloff = 1.0 / (1.0 + (dist / 4500.0).powi(2));
     let c = albedo * (AMBIENT + DIRECT * direct * lambert * falloff) * 255.0;
     [c.x, c.y, c.z].map(|v| v.round().clamp(0.0, 255.0) as u8)
-}
-
-fn union_box(a: Option<[usize; 4]>, b: Option<[usize; 4]>) -> Option<[usize; 4]> {
-    match (a, b) {
-        (Some(a), Some(b)) => Some([a[0].min(b[0]), a[1].max(b[1]), a[2].min(b[2]), a[3].max(b[3])]),
-        (a, None) => a,
-        (None, b) => b,
-    }
 }
 
 #[cfg(test)]
