@@ -116,8 +116,13 @@ fn out_of_view_scores_nothing(views: &[PinholeCamera], heads: impl Iterator<Item
         return;
     }
     for (score, head) in scores.iter_mut().zip(heads) {
-        let seen =
-            views.iter().filter(|v| v.camera_point(head).z > 0.0 && v.contains(v.project_world_to_pixel(head))).count();
+        let seen = views
+            .iter()
+            .filter(|v| {
+                let in_camera = v.camera_point(head);
+                in_camera.z > 0.0 && v.contains(v.pixel_from_camera(in_camera))
+            })
+            .count();
         if seen < needed {
             *score = 0.0;
         }
@@ -243,8 +248,8 @@ impl Tracker {
         // Root phase: head and shoulders ellipsoids of every root particle. The root's explorers
         // (none by default) are a swarm searching beside the track (`explorer_swarm`): a wrong
         // place the root locked on is left once the swarm finds a better one, and a far-off
-        // explorer that scores well once does not move the whole body. Heads out of any
-        // camera's view score nothing.
+        // explorer that scores well once does not move the whole body. Heads seen by fewer
+        // than two cameras score nothing.
         self.root.propagate(&(glam::DVec3::ZERO, 0.0), &TransitionConfig { explore_share: t.root_explore_share, ..*t });
         self.ellipsoids.clear();
         for r in self.root.particles() {

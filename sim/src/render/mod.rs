@@ -249,10 +249,10 @@ impl Renderer {
         out: &mut [u8],
         stats: &mut RenderStats,
     ) {
-        let any = self.shadows && self.shadow_grid(prims, &mut scratch.shadow_cells);
         scratch.seen_from_light.clear();
         scratch.seen_from_light.extend(prims.iter().map(|p| Seen::new(&p.shape, self.light)));
         let seen = &scratch.seen_from_light;
+        let any = self.shadows && self.shadow_grid(prims, seen, &mut scratch.shadow_cells);
         for idx in 0..view.width * view.height {
             if scratch.person[idx] {
                 continue;
@@ -280,7 +280,7 @@ impl Renderer {
 
     /// Marks, for every part, the light-direction cells its shadow can fall in. False when
     /// there is nothing to shade.
-    fn shadow_grid(&self, prims: &[Primitive], cells: &mut Vec<u64>) -> bool {
+    fn shadow_grid(&self, prims: &[Primitive], seen: &[Seen], cells: &mut Vec<u64>) -> bool {
         cells.clear();
         cells.resize(SHADOW_GRID * SHADOW_GRID, 0);
         let n = SHADOW_GRID as f64;
@@ -324,7 +324,7 @@ impl Renderer {
             for v in v0..=v1 {
                 for u in u0..=u1 {
                     let cell = v * SHADOW_GRID + u;
-                    if everywhere || p.shape.may_hit(self.light, self.cell_dirs[cell], margin) {
+                    if everywhere || seen[i].may_hit(self.cell_dirs[cell], margin) {
                         cells[cell] |= 1 << i;
                     }
                 }
