@@ -69,6 +69,8 @@ pub struct FrameErrors {
     /// The estimated and the true left and right palm, mm (`[[left estimate, left truth],
     /// [right estimate, right truth]]`: where a lost hand went).
     pub palms_mm: [[[f64; 3]; 2]; 2],
+    /// The same for the shoulder joints (where the torso's yaw put them).
+    pub shoulders_mm: [[[f64; 3]; 2]; 2],
     /// Whether the tracker said it tracked.
     pub tracking: bool,
     /// The tracker's best scores: root, left and right shoulder, left and right elbow.
@@ -107,6 +109,7 @@ pub fn frame_errors(
         head_cm: estimate.head.distance(truth.head) / 10.0,
         head_mm: [estimate.head, truth.head].map(tenth_mm),
         palms_mm: [Side::Left, Side::Right].map(|side| [estimate.palm(side), truth.palm(side)].map(tenth_mm)),
+        shoulders_mm: [Side::Left, Side::Right].map(|side| [estimate.arm(side).0, truth.arm(side).0].map(tenth_mm)),
         tracking,
         best_scores,
     }

@@ -9,7 +9,8 @@ use crate::score::Scorer;
 
 /// Scores the parts of one particle pixel by pixel. Same definitions as the fast scorer: inside
 /// is `p^T C p > 0` at the pixel centre; a boundary pixel is inside with a 4-neighbour outside;
-/// with `occlusion`, boundary pixels inside a nearer part (by centre depth) are left out.
+/// with `occlusion`, boundary pixels inside a nearer part (by centre depth) are left out and
+/// counted as occluded.
 pub fn score_particle(
     scorer: &Scorer,
     maps: &FeatureMaps,
@@ -43,6 +44,9 @@ pub fn score_particle(
                         .iter()
                         .enumerate()
                         .any(|(j, o)| j != i && o.as_ref().is_some_and(|(oc, od)| od < depth && oc.is_inside(x, y)));
+                if edge && hidden {
+                    out[i].boundary_occluded += 1;
+                }
                 if edge && !hidden {
                     out[i].boundary += 1;
                     out[i].boundary_matched += u32::from(maps.is_matched(x as usize, y as usize));

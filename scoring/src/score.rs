@@ -213,7 +213,8 @@ impl Scorer {
             for y in part.rows() {
                 let Some((a, b)) = part.at(y) else { continue };
                 if occlusion {
-                    occluded_runs(&self.parts, i, y, self.parts.len(), &mut self.runs, &mut self.scratch);
+                    counts.boundary_occluded +=
+                        occluded_runs(&self.parts, i, y, self.parts.len(), w, &mut self.runs, &mut self.scratch);
                     for &(r0, r1) in &self.runs {
                         add_run(maps, y, r0, r1, w, counts);
                     }
@@ -281,17 +282,19 @@ pub(crate) fn add_union(maps: &FeatureMaps, y: i32, runs: &[(i32, i32)], body: &
 
 /// The boundary runs of `parts[i]` on row `y` (its span's ends and what the rows above and
 /// below do not cover), less the pixels inside nearer parts among `parts[..occluders]`, into
-/// `runs` (empty when the part has no span there).
+/// `runs` (empty when the part has no span there). Returns how many boundary pixels inside
+/// the image (width `w`) the nearer parts covered.
 pub(crate) fn occluded_runs(
     parts: &[PartSpans],
     i: usize,
     y: i32,
     occluders: usize,
+    w: i32,
     runs: &mut Vec<(i32, i32)>,
     scratch: &mut Vec<(i32, i32)>,
-) {
+) -> u32 {
     runs.clear();
-    let Some((a, b)) = parts[i].at(y) else { return };
+    let Some((a, b)) = parts[i].at(y) else { return 0 };
     let (l, r) = boundary_ends((a, b), parts[i].at(y - 1), parts[i].at(y + 1));
     if r <= l + 1 {
         runs.push((a, b));
@@ -299,6 +302,7 @@ pub(crate) fn occluded_runs(
         runs.push((a, l));
         runs.push((r, b));
     }
+    let all = clipped_len(runs, w);
     let depth = parts[i].depth;
     for (j, other) in parts[..occluders].iter().enumerate() {
         if j == i || other.depth >= depth {
@@ -308,6 +312,12 @@ pub(crate) fn occluded_runs(
             subtract_from_all(runs, cover, scratch);
         }
     }
+    all - clipped_len(runs, w)
+}
+
+/// Pixels of disjoint runs inside columns `0..w`.
+pub(crate) fn clipped_len(runs: &[(i32, i32)], w: i32) -> u32 {
+    runs.iter().map(|&(a, b)| (b.min(w - 1) - a.max(0) + 1).max(0) as u32).sum()
 }
 
 /// The boundary of span `(a, b)` between the spans `above` and `below` as `[a, l]` and

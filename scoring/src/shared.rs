@@ -107,7 +107,7 @@ impl SharedParts {
             let b = &mut self.boundaries[i];
             b.start(rows.start);
             for y in rows {
-                occluded_runs(shared, i, y, shared.len(), runs, scratch);
+                counts.boundary_occluded += occluded_runs(shared, i, y, shared.len(), w, runs, scratch);
                 for &(r0, r1) in runs.iter() {
                     add_run(maps, y, r0, r1, w, &mut counts);
                 }
@@ -173,6 +173,7 @@ impl SharedParts {
                     add_run(maps, y, r0, r1, w, &mut after);
                 }
                 counts.boundary -= before.boundary - after.boundary;
+                counts.boundary_occluded += before.boundary - after.boundary;
                 counts.boundary_matched -= before.boundary_matched - after.boundary_matched;
                 counts.boundary_dist_sum -= before.boundary_dist_sum - after.boundary_dist_sum;
             }

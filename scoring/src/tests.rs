@@ -70,6 +70,7 @@ fn fast_parts_scores_equal_the_per_pixel_reference() {
 #[test]
 fn fast_whole_body_scores_with_occlusion_equal_the_reference() {
     let mut rng = Rng::new(5);
+    let mut occluded = 0;
     for view in views() {
         let (w, h) = (view.width_px as usize, view.height_px as usize);
         let mut maps = FeatureMaps::new(12, 2.0);
@@ -90,12 +91,18 @@ fn fast_whole_body_scores_with_occlusion_equal_the_reference() {
             let slow_body = reference::score_particle(&scorer, &maps, &parts, true, &mut slow);
             assert_eq!(fast, slow, "{}", view.name);
             assert_eq!(fast_body, slow_body, "{}", view.name);
-            // Occlusion removes edges: without it there are at least as many.
+            // Occlusion moves edges from the boundary to the occluded count: without it the
+            // boundary is the two together, and nothing is occluded.
             let mut open = [PartCounts::default(); 6];
             scorer.score_particle(&maps, &parts, false, &mut open);
-            assert!(open.iter().zip(&fast).all(|(o, f)| o.boundary >= f.boundary));
+            for (o, f) in open.iter().zip(&fast) {
+                assert_eq!(o.boundary, f.boundary + f.boundary_occluded, "{}", view.name);
+                assert_eq!(o.boundary_occluded, 0);
+            }
+            occluded += fast.iter().map(|f| f.boundary_occluded).sum::<u32>();
         }
     }
+    assert!(occluded > 1000, "the parts must occlude each other ({occluded})");
 }
 
 #[test]

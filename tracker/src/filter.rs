@@ -29,6 +29,10 @@ pub trait Space {
     fn random(&self, rng: &mut Rng) -> Self::State;
     /// A state near `around` (respreading while searching).
     fn near(&self, around: &Self::State, rng: &mut Rng) -> Self::State;
+    /// An explorer's state while tracking `estimate`: anywhere by default.
+    fn explore(&self, _estimate: &Self::State, rng: &mut Rng) -> Self::State {
+        self.random(rng)
+    }
     /// The transition: the own motion scaled by noise, a share of the parent's motion, diffusion,
     /// and the limits (eq. 31 to 34).
     fn propagate(
@@ -88,6 +92,8 @@ pub struct Filter<S: Space> {
     pub ever_tracked: bool,
     /// Best score of the last update.
     pub best_score: f64,
+    /// Tracking frames in a row whose best score was below the tracking threshold.
+    poor_frames: u32,
     /// Times it went from tracking to searching.
     pub losses: u32,
     /// Best score to start tracking from a search (None: the tracking threshold), and the
@@ -137,6 +143,7 @@ impl<S: Space> Filter<S> {
             regime: Regime::Searching,
             ever_tracked: false,
             best_score: 0.0,
+            poor_frames: 0,
             losses: 0,
             acquire: None,
             explorer_swarm: false,
@@ -178,7 +185,7 @@ impl<S: Space> Filter<S> {
                 match anchor {
                     // Every other explorer climbs from the anchor.
                     Some(a) if (i / self.explore_stride).is_multiple_of(2) => self.space.near(&a, &mut self.rng),
-                    _ => self.space.random(&mut self.rng),
+                    _ => self.space.explore(&self.estimate, &mut self.rng),
                 }
             } else {
                 self.space.propagate(p, &own, parent, t, &mut self.rng)
@@ -244,7 +251,16 @@ impl<S: Space> Filter<S> {
 
     /// Weighs the particles by their scores and updates the estimate (see the module doc).
     pub fn update(&mut self, scores: &[f64], cfg: &LikelihoodConfig) -> Regime {
-        let best = weights(scores, cfg.beta, &mut self.weights);
+        self.update_judged(scores, scores, cfg)
+    }
+
+    /// [`Self::update`] with the tracking and zero-movement thresholds reading `judged` (one
+    /// per particle) at the best-scored particle instead of the best score itself: for scores
+    /// that carry a factor relative to the round's best (the arms' overlap), which says how
+    /// the particles rank but not how well the best one fits.
+    pub fn update_judged(&mut self, scores: &[f64], judged: &[f64], cfg: &LikelihoodConfig) -> Regime {
+        let top = weights(scores, cfg.beta, &mut self.weights);
+        let best = if judged.len() == scores.len() && !scores.is_empty() { judged[self.best_index()] } else { top };
         self.best_score = best;
         self.origin.clear();
         self.origin.extend(0..self.particles.len());
@@ -263,7 +279,15 @@ impl<S: Space> Filter<S> {
             Some((acquire, patience)) if searching && self.searching_frames < patience => acquire,
             _ => cfg.tracking_threshold,
         };
-        if best < threshold {
+        // A track is lost only after `lose_after_frames` frames in a row below the threshold:
+        // one poor frame (a limb passing in front of the body) otherwise respread the particles
+        // of an arm that was right, and the next estimate jumped (gestures frame 1058: 2.6 cm
+        // off, then 44 cm).
+        let below = best < threshold;
+        let grace = below && !searching && self.poor_frames + 1 < cfg.lose_after_frames;
+        self.poor_frames = if below && !searching { self.poor_frames + 1 } else { 0 };
+        if below && !grace {
+            self.poor_frames = 0;
             // Counts the searching frames in a row that passed the tracking threshold.
             let passed = searching && best >= cfg.tracking_threshold;
             self.searching_frames = if passed { self.searching_frames.saturating_add(1) } else { 0 };
@@ -416,13 +440,82 @@ mod tests {
         }
     }
 
+    /// Thresholds on the test scores' scale; a track is lost at the first poor frame.
     fn likelihood() -> LikelihoodConfig {
-        LikelihoodConfig { tracking_threshold: 0.8, zero_movement_threshold: 0.3, ..LikelihoodConfig::default() }
+        LikelihoodConfig {
+            tracking_threshold: 0.8,
+            zero_movement_threshold: 0.3,
+            lose_after_frames: 1,
+            ..LikelihoodConfig::default()
+        }
+    }
+
+    #[test]
+    fn a_track_is_lost_only_after_the_configured_poor_frames_in_a_row() {
+        let t = transition();
+        let lik = LikelihoodConfig { lose_after_frames: 2, ..likelihood() };
+        let mut f = Filter::new(Line, 200, 4, Estimate::Cluster);
+        f.seed_estimate(40.0);
+        let step = |f: &mut Filter<Line>, height: f64| {
+            f.propagate(&0.0, &t);
+            let s = scores(f, 40.0, height);
+            f.update(&s, &lik)
+        };
+        for _ in 0..5 {
+            step(&mut f, 1.0);
+        }
+        // One poor frame (between the thresholds) keeps the track and its estimate...
+        assert_eq!(step(&mut f, 0.5), Regime::Tracking);
+        assert!((f.estimate - 40.0).abs() < 2.0, "{}", f.estimate);
+        // ...and a good one after it starts the count again.
+        assert_eq!(step(&mut f, 1.0), Regime::Tracking);
+        assert_eq!(step(&mut f, 0.5), Regime::Tracking);
+        assert_eq!(f.losses, 0);
+        // Two in a row lose it.
+        assert_eq!(step(&mut f, 0.5), Regime::Searching);
+        assert_eq!(f.losses, 1);
+        // Searching, a poor frame is no grace: the search goes on.
+        assert_eq!(step(&mut f, 0.5), Regime::Searching);
+        assert_eq!(f.losses, 1);
     }
 
     /// A score peaked at `at`: 1 there, falling off over some 5 units.
     fn scores(f: &Filter<Line>, at: f64, height: f64) -> Vec<f64> {
         f.particles().iter().map(|p| height * (-((p - at) / 5.0).powi(2)).exp()).collect()
+    }
+
+    #[test]
+    fn the_thresholds_read_the_judged_score_of_the_best_particle() {
+        let (t, lik) = (transition(), likelihood());
+        let mut judged_filter = Filter::new(Line, 200, 5, Estimate::Cluster);
+        judged_filter.seed_estimate(40.0);
+        let mut plain = judged_filter.clone();
+        for _ in 0..5 {
+            for f in [&mut judged_filter, &mut plain] {
+                f.propagate(&0.0, &t);
+                let s = scores(f, 40.0, 1.0);
+                f.update(&s, &lik);
+            }
+        }
+        assert!(judged_filter.tracking() && plain.tracking());
+        // One round where every combined score is scaled down to 0.6 of the part score (the
+        // arms' overlap relative to an outlier that overlaps more): the ranking is unchanged,
+        // and the part score of the best particle (1.0 at the target) keeps the track.
+        for f in [&mut judged_filter, &mut plain] {
+            f.propagate(&0.0, &t);
+        }
+        let parts = scores(&judged_filter, 40.0, 1.0);
+        let combined: Vec<f64> = parts.iter().map(|s| s * 0.6).collect();
+        assert_eq!(judged_filter.update_judged(&combined, &parts, &lik), Regime::Tracking);
+        assert!(judged_filter.best_score > 0.9, "{}", judged_filter.best_score);
+        assert!((judged_filter.estimate - 40.0).abs() < 2.0, "{}", judged_filter.estimate);
+        let combined: Vec<f64> = scores(&plain, 40.0, 0.6);
+        assert_eq!(plain.update(&combined, &lik), Regime::Searching);
+        assert_eq!((judged_filter.losses, plain.losses), (0, 1));
+        // A judged score that is poor itself still loses the track.
+        judged_filter.propagate(&0.0, &t);
+        let parts = scores(&judged_filter, 40.0, 0.5);
+        assert_eq!(judged_filter.update_judged(&parts, &parts, &lik), Regime::Searching);
     }
 
     #[test]

@@ -3,7 +3,7 @@
 //! Counts of all answering cameras are pooled before the ratios are taken, so a camera that
 //! sees a part large counts more than one that sees it small, and a camera that does not see it
 //! adds nothing. Score: `L_edge^we * L_interior^wi [* L_body^wb]` with
-//! `L_edge = matched / boundary` and, by the configured interior, either
+//! `L_edge = matched / (boundary + w_occluded hidden boundary)` and, by the configured interior, either
 //! `L_notinside = 1 - inside feature / inside` (edge features: a limb's inside has no edges) or
 //! `L_inside = inside feature / inside` (region features: a limb lies in the silhouette),
 //! `L_body = feature the body covers / all feature`: a product, so a part must match edges and
@@ -16,8 +16,10 @@ use ww_model::wire::{BodyCounts, PartCounts};
 /// Counts pooled over cameras (and parts).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct Pooled {
-    /// Boundary pixels.
+    /// Boundary pixels in view.
     pub boundary: u64,
+    /// Boundary pixels hidden by a nearer part (whole-body mode).
+    pub occluded: u64,
     /// Matched boundary pixels.
     pub matched: u64,
     /// Inside pixels.
@@ -37,6 +39,7 @@ impl Pooled {
     pub fn add(&mut self, c: &PartCounts) {
         if c.projected {
             self.boundary += u64::from(c.boundary);
+            self.occluded += u64::from(c.boundary_occluded);
             self.matched += u64::from(c.boundary_matched);
             self.inside += u64::from(c.inside);
             self.inside_feature += u64::from(c.inside_feature);
@@ -50,9 +53,14 @@ impl Pooled {
         self.feature_total += u64::from(feature_total);
     }
 
-    /// `L_edge`: matched boundary / boundary (0 when no camera saw an edge of it).
-    pub fn edge(&self) -> f64 {
-        if self.boundary == 0 { 0.0 } else { self.matched as f64 / self.boundary as f64 }
+    /// `L_edge`: matched boundary / (boundary in view + `occluded_weight` x hidden boundary),
+    /// 0 when no camera saw an edge of it.
+    pub fn edge(&self, occluded_weight: f64) -> f64 {
+        if self.boundary == 0 {
+            0.0
+        } else {
+            self.matched as f64 / (self.boundary as f64 + occluded_weight * self.occluded as f64)
+        }
     }
 
     /// The share of feature pixels inside the projected part (0 when it covered none).
@@ -65,7 +73,7 @@ impl Pooled {
         if self.boundary == 0 {
             return 0.0;
         }
-        let edge = self.edge();
+        let edge = self.edge(cfg.occluded_weight);
         let filled = self.filled();
         let interior = match cfg.interior {
             Interior::Empty if self.inside > 0 => 1.0 - filled,
@@ -119,6 +127,7 @@ pub(crate) mod tests {
             boundary,
             boundary_matched: matched,
             boundary_dist_sum: 0,
+            boundary_occluded: 0,
         }
     }
 
@@ -136,6 +145,29 @@ pub(crate) mod tests {
         cfg.interior = Interior::Filled;
         assert!((p.score(&cfg) - edge * (150.0f64 / 1100.0).sqrt()).abs() < 1e-12);
         assert_eq!(Pooled::default().score(&cfg), 0.0);
+    }
+
+    #[test]
+    fn a_hidden_boundary_counts_against_the_edge_term_by_its_weight() {
+        // A forearm in view (100 boundary pixels, 90 matched) against one behind the torso
+        // whose 10 boundary pixels left in view all match (90 hidden).
+        let visible = counts(100, 90, 1000, 900);
+        let hidden = PartCounts { boundary_occluded: 90, ..counts(10, 10, 1000, 1000) };
+        let score = |c: &PartCounts, w: f64| {
+            let mut p = Pooled::default();
+            p.add(c);
+            p.score(&LikelihoodConfig { occluded_weight: w, ..LikelihoodConfig::default() })
+        };
+        // Without the weight, hiding wins: its few edges in view all match.
+        assert!(score(&hidden, 0.0) > score(&visible, 0.0));
+        // At 0.5 the hidden edges count half as unmatched: 10 / (10 + 45).
+        assert!(
+            (Pooled { boundary: 10, matched: 10, occluded: 90, ..Pooled::default() }.edge(0.5) - 10.0 / 55.0).abs()
+                < 1e-12
+        );
+        assert!(score(&visible, 0.5) > score(&hidden, 0.5));
+        // A part with nothing hidden scores the same at any weight.
+        assert_eq!(score(&visible, 0.0), score(&visible, 1.0));
     }
 
     #[test]

@@ -69,6 +69,16 @@ impl Space for RootSpace {
         }
     }
 
+    /// A head anywhere in the booth, the torso turned about as the estimate's: the explorers
+    /// look for a head elsewhere (tai-chi seed 3 had locked on the neck), and the yaw, weakly
+    /// seen by head and shoulders alone, stays where the arms fit it. Explorers of any yaw had
+    /// turned clay's torso 28 degrees in one frame with the arms up (frame 648), which threw
+    /// both arms off.
+    fn explore(&self, estimate: &Root, rng: &mut Rng) -> Root {
+        let head = self.random(rng).head_mm;
+        self.clamp(Root { head_mm: head, yaw_rad: estimate.yaw_rad + rng.normal() * 0.2 })
+    }
+
     fn near(&self, around: &Root, rng: &mut Rng) -> Root {
         self.clamp(Root {
             head_mm: around.head_mm + gaussian3(rng) * 80.0,

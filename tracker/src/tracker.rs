@@ -100,6 +100,10 @@ pub struct Tracker {
     /// Every camera's working view: a head must lie in two of them (empty: no constraint).
     views: Vec<PinholeCamera>,
     scores: Vec<f64>,
+    /// The arms' part scores alone (what their tracking thresholds read).
+    part_scores: Vec<f64>,
+    /// [`Self::filter_losses`] at the first frame the whole body was tracked.
+    losses_before_established: Option<u32>,
     log: RoundLog,
 }
 
@@ -200,6 +204,8 @@ impl Tracker {
             side_cameras: None,
             views: Vec::new(),
             scores: Vec::new(),
+            part_scores: Vec::new(),
+            losses_before_established: None,
             log: RoundLog::default(),
         }
     }
@@ -209,8 +215,16 @@ impl Tracker {
         &self.cfg
     }
 
-    /// Lost tracks so far (filters that went from tracking to searching).
+    /// Lost tracks so far: filters that went from tracking to searching once the whole body
+    /// had been tracked (every filter at once). Before that the filters are still finding the
+    /// person: an arm that locks on while the root is searching and drops again a frame later
+    /// (clay seed 2, frame 1) has not lost a track. 0 until then.
     pub fn losses(&self) -> u32 {
+        self.losses_before_established.map_or(0, |before| self.filter_losses() - before)
+    }
+
+    /// Every filter's drops from tracking to searching, the first frames' included.
+    pub fn filter_losses(&self) -> u32 {
         match &self.whole {
             Some(w) => w.losses,
             None => self.root.losses + self.shoulders.iter().chain(&self.elbows).map(|f| f.losses).sum::<u32>(),
@@ -233,6 +247,9 @@ impl Tracker {
             }
             None => self.step_decomposed(frame, transport),
         };
+        if self.losses_before_established.is_none() && e.tracking.all() {
+            self.losses_before_established = Some(self.filter_losses());
+        }
         e.cameras = std::mem::take(&mut self.log.cameras);
         e.cameras.sort();
         e.missing = std::mem::take(&mut self.log.missing);
@@ -287,12 +304,12 @@ impl Tracker {
         self.log.note(&round);
         pool_arms(&round, self.ellipsoids.len() / ARM_PARTS, &mut self.pooled);
         let blocks = [self.shoulders[0].particles().len(), self.shoulders[1].particles().len()];
-        arm_scores(&self.pooled, &blocks, lik, &mut self.scores);
-        let scores = &self.scores;
+        arm_scores(&self.pooled, &blocks, lik, &mut self.scores, &mut self.part_scores);
+        let (scores, parts) = (&self.scores, &self.part_scores);
         let mut from = 0;
         for i in 0..2 {
             let n = self.shoulders[i].particles().len();
-            self.shoulders[i].update(&scores[from..from + n], lik);
+            self.shoulders[i].update_judged(&scores[from..from + n], &parts[from..from + n], lik);
             self.elbows[i].follow(self.shoulders[i].origin());
             from += n;
         }
@@ -321,12 +338,12 @@ impl Tracker {
             lower_candidates.len(),
             lower_candidates.len(),
         ];
-        arm_scores(&self.pooled, &blocks, lik, &mut self.scores);
-        let scores = &self.scores;
+        arm_scores(&self.pooled, &blocks, lik, &mut self.scores, &mut self.part_scores);
+        let (scores, parts) = (&self.scores, &self.part_scores);
         let mut from = 0;
         for i in 0..2 {
             let n = self.elbows[i].particles().len();
-            self.elbows[i].update(&scores[from..from + n], lik);
+            self.elbows[i].update_judged(&scores[from..from + n], &parts[from..from + n], lik);
             // The shoulder's estimate from the same arm hypotheses as the elbow's.
             if self.elbows[i].tracking() {
                 let (w, members) = self.elbows[i].last_weights();
@@ -517,19 +534,26 @@ fn pool_arms(round: &Round, particles: usize, out: &mut Vec<Pooled>) {
 
 /// The arm hypotheses' scores into `out`, block by block (one side's particles, one side's
 /// length candidates): the parts' score times the overlap relative to the block's best
-/// overlap. Relative, because the other arm's region is never explained by one arm's
-/// hypothesis, so the absolute overlap depends on the pose; the best keeps its part score,
-/// which the tracking thresholds read.
-fn arm_scores(pooled: &[Pooled], blocks: &[usize], lik: &LikelihoodConfig, out: &mut Vec<f64>) {
+/// overlap, and the part scores of what is in view alone into `parts`. Relative, because the
+/// other arm's region is never explained by one arm's hypothesis, so the absolute overlap
+/// depends on the pose. The tracking thresholds read the in-view part score of the best
+/// hypothesis: its combined score falls below it whenever another hypothesis overlaps more
+/// (an arm laid over the torso's region), which had dropped whole arm filters into a search
+/// for one frame (clay frame 635), and the hidden boundary's penalty, which ranks hiding a
+/// limb below showing it, says nothing about how well the limb in view fits.
+fn arm_scores(pooled: &[Pooled], blocks: &[usize], lik: &LikelihoodConfig, out: &mut Vec<f64>, parts: &mut Vec<f64>) {
     out.clear();
+    parts.clear();
+    let in_view = LikelihoodConfig { occluded_weight: 0.0, ..*lik };
     let mut from = 0;
     for &n in blocks {
         let block = &pooled[from.min(pooled.len())..(from + n).min(pooled.len())];
         let best = block.iter().map(Pooled::overlap).fold(0.0, f64::max);
-        out.extend(block.iter().map(|p| {
+        for p in block {
             let relative = if best > 0.0 { p.overlap() / best } else { 0.0 };
-            p.score(lik) * relative.powf(lik.overlap_weight)
-        }));
+            parts.push(p.score(&in_view));
+            out.push(p.score(lik) * relative.powf(lik.overlap_weight));
+        }
         from += n;
     }
 }
@@ -690,6 +714,38 @@ mod tests {
         bad.replies[0].scores.parts.pop();
         root_scores(&bad, 2, &lik, None, [&mut pooled, &mut above], &mut scores);
         assert_eq!(pooled[0].boundary, 300);
+    }
+
+    #[test]
+    fn arm_scores_rank_a_hidden_arm_below_a_visible_one_and_judge_what_is_in_view() {
+        // One block of three arm hypotheses (pooled upper arm and forearm): in view and well
+        // matched; behind the torso, its few edges in view all matched; and one that covers
+        // more of the region (an arm over the torso) with a worse outline.
+        let pooled = |boundary: u64, matched: u64, occluded: u64, body_feature: u64| Pooled {
+            boundary,
+            matched,
+            occluded,
+            inside: 1000,
+            inside_feature: 900,
+            body_inside: 2000,
+            body_feature,
+            feature_total: 2000,
+        };
+        let arms = [pooled(200, 180, 0, 1500), pooled(20, 20, 180, 1500), pooled(200, 120, 0, 1800)];
+        let lik = LikelihoodConfig { occluded_weight: 1.0, ..LikelihoodConfig::default() };
+        let (mut combined, mut in_view) = (Vec::new(), Vec::new());
+        arm_scores(&arms, &[3], &lik, &mut combined, &mut in_view);
+        assert!(combined[0] > combined[1], "hiding must not pay: {combined:?}");
+        // Without the hidden boundary's weight the hidden arm wins, as it did.
+        let (mut blind, mut ignored) = (Vec::new(), Vec::new());
+        arm_scores(&arms, &[3], &LikelihoodConfig { occluded_weight: 0.0, ..lik }, &mut blind, &mut ignored);
+        assert!(blind[1] > blind[0], "{blind:?}");
+        // The thresholds read the outline in view, without the overlap's or the hidden
+        // boundary's factors: the visible arm keeps 0.9 * sqrt(0.9) though the third
+        // hypothesis overlaps more.
+        assert!((in_view[0] - 0.9 * 0.9f64.sqrt()).abs() < 1e-12, "{in_view:?}");
+        assert!(combined[0] < in_view[0]);
+        assert!((in_view[1] - 0.9f64.sqrt()).abs() < 1e-12, "{in_view:?}");
     }
 
     #[test]

@@ -96,6 +96,20 @@ pub struct LikelihoodConfig {
     /// right place does; only the right place has no person above it. 0 turns it off.
     #[serde(default = "half")]
     pub root_above_weight: f64,
+    /// Whole-body rounds (the arms, the whole-body scheme): how much a boundary pixel hidden
+    /// by a nearer part counts as unmatched, `L_edge = matched / (visible + w hidden)`. At 0
+    /// a hypothesis that hides a limb behind the body is judged by the few edges left in
+    /// view, so hiding costs nothing (all three cameras are in front of the user).
+    #[serde(default = "one")]
+    pub occluded_weight: f64,
+    /// Frames in a row a tracking filter's best score must stay below `tracking_threshold`
+    /// before the track counts as lost and the search starts (1: at once, as the thesis).
+    #[serde(default = "lose_after")]
+    pub lose_after_frames: u32,
+}
+
+fn lose_after() -> u32 {
+    2
 }
 
 fn root_acquire() -> f64 {
@@ -149,6 +163,8 @@ impl Default for LikelihoodConfig {
             root_acquire_threshold: root_acquire(),
             acquire_patience_frames: acquire_patience(),
             root_above_weight: 0.5,
+            occluded_weight: one(),
+            lose_after_frames: lose_after(),
         }
     }
 }
@@ -179,8 +195,8 @@ pub struct TransitionConfig {
     /// frame while it tracks. A root that locked on a wrong place is found wrong when an
     /// explorer scores better elsewhere: resampling then moves particles there, and the
     /// estimate follows a frame later, once those copies scored well too (a single explorer
-    /// never moves the estimate by itself). Off by default (docs/tracker.md: it cost
-    /// walk-and-wave more than it gained once heads out of view score nothing).
+    /// never moves the estimate by itself). 0.05 by default: without it tai-chi seed 3 kept
+    /// its head on the neck, 30 cm off, for the whole run (docs/tracker.md).
     #[serde(default = "default_root_explore")]
     pub root_explore_share: f64,
 }
@@ -189,7 +205,7 @@ fn default_explore() -> f64 {
     0.1
 }
 fn default_root_explore() -> f64 {
-    0.0
+    0.05
 }
 
 impl Default for TransitionConfig {

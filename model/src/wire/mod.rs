@@ -14,8 +14,9 @@ pub use score::{
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-/// Version of every postcard payload defined here.
-pub const WIRE_VERSION: u16 = 1;
+/// Version of every postcard payload defined here (2: part counts carry the occluded
+/// boundary).
+pub const WIRE_VERSION: u16 = 2;
 /// Largest frame side accepted from the wire, pixels.
 pub const MAX_FRAME_SIDE: u32 = 8192;
 
@@ -166,8 +167,11 @@ mod tests {
         assert!(matches!(RawFrame::decode(&bytes[..bytes.len() - 3]), Err(WireError::Malformed { .. })));
         assert!(matches!(RawFrame::decode(&[]), Err(WireError::Malformed { .. })));
         let mut other = f.clone();
-        other.version = 2;
-        assert_eq!(RawFrame::decode(&encode(&other)), Err(WireError::Version { got: 2, expected: 1 }));
+        other.version = WIRE_VERSION - 1;
+        assert_eq!(
+            RawFrame::decode(&encode(&other)),
+            Err(WireError::Version { got: WIRE_VERSION - 1, expected: WIRE_VERSION })
+        );
         let huge = RawFrame { width: 100_000, ..f };
         assert!(matches!(RawFrame::decode(&huge.encode()), Err(WireError::Size { .. })));
     }

@@ -139,6 +139,8 @@ pub struct PartCounts {
     pub boundary_matched: u32,
     /// Sum over the boundary of the distance to the nearest feature pixel, capped, 1/16 px.
     pub boundary_dist_sum: u32,
+    /// Boundary pixels left out because a nearer part covers them (whole-body mode).
+    pub boundary_occluded: u32,
 }
 
 /// Counts of a particle's parts together (whole-body mode).
