@@ -190,3 +190,19 @@ fn bad_input_gets_a_clear_error_and_exit_code_2() {
         assert!(!stderr(&o).contains("panicked"));
     }
 }
+
+#[test]
+fn a_closed_stdout_ends_truth_quietly_instead_of_panicking() {
+    // `ww sim truth ... | head`: the reader is gone before anything is written (its end of the
+    // pipe is closed before the child starts), so the first write fails with a broken pipe.
+    let (reader, writer) = std::io::pipe().unwrap();
+    drop(reader);
+    let o = Command::new(env!("CARGO_BIN_EXE_ww"))
+        .args(["sim", "truth", "--scenario", "gestures", "--frame", "3"])
+        .current_dir(support::root())
+        .stdout(writer)
+        .output()
+        .expect("ww runs");
+    assert!(o.status.success(), "status {:?}: {}", o.status, stderr(&o));
+    assert!(!stderr(&o).contains("panicked"), "{}", stderr(&o));
+}

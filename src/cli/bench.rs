@@ -50,31 +50,31 @@ impl BenchCommand {
                 booth.camera(&camera)?;
                 let index = booth.cameras().iter().position(|c| c.name == camera).unwrap_or(0);
                 let r = ww_camera_agent::bench::scoring(&booth, &scenario, index, frames, particles)?;
-                println!(
+                outln!(
                     "scoring, camera {camera}, {} parts ({frames} frames x {particles} particles x 6 parts)",
                     r.parts
                 );
-                println!("  fast (row intervals, prefix sums, distance map): {:8.2} us a part", r.fast_us);
-                println!("  per-pixel reference:                             {:8.2} us a part", r.reference_us);
-                println!(
+                outln!("  fast (row intervals, prefix sums, distance map): {:8.2} us a part", r.fast_us);
+                outln!("  per-pixel reference:                             {:8.2} us a part", r.reference_us);
+                outln!(
                     "  ratio reference/fast: {:.1}x (target at least 20x); identical counts: {}",
                     r.ratio(),
                     r.identical
                 );
-                println!(
+                outln!(
                     "arm hypotheses (head and shoulders shared, occlusion): fast {:.2} us, reference {:.2} us a hypothesis, ratio {:.1}x",
                     r.arm_fast_us,
                     r.arm_reference_us,
                     r.arm_ratio()
                 );
-                println!(
+                outln!(
                     "distance transform of a frame's edges: unbounded {:.2} ms, capped {:.2} ms, ratio {:.1}x",
                     r.dt_exact_ms,
                     r.dt_capped_ms,
                     r.dt_exact_ms / r.dt_capped_ms
                 );
                 let [remap, plugin, maps] = r.frame_ms;
-                println!(
+                outln!(
                     "a frame in the agent: undistortion {remap:.2} ms, motion-edge plugin {plugin:.2} ms, scoring maps {maps:.2} ms"
                 );
                 if !r.identical {
@@ -108,13 +108,11 @@ fn pipeline(particles: &[usize], seconds: f64, booth_run: &super::demo::BoothRun
         rows.push((n, watch.tracking.1, fps, p50, p90, p99, err.mean));
     }
     let pacing = if booth_run.realtime() { "real time (frames skipped when behind)" } else { "lockstep (every frame)" };
-    println!("pipeline end to end, {pacing}, {seconds:.0} s a run; latency: frame capture to ww/hands at an app");
-    println!("  particles  frames     fps   p50 ms   p90 ms   p99 ms   hand error cm");
+    outln!("pipeline end to end, {pacing}, {seconds:.0} s a run; latency: frame capture to ww/hands at an app");
+    outln!("  particles  frames     fps   p50 ms   p90 ms   p99 ms   hand error cm");
     for (n, frames, fps, p50, p90, p99, err) in rows {
-        println!("  {n:9}  {frames:6}  {fps:6.1}  {p50:7.0}  {p90:7.0}  {p99:7.0}  {err:14.2}");
+        outln!("  {n:9}  {frames:6}  {fps:6.1}  {p50:7.0}  {p90:7.0}  {p99:7.0}  {err:14.2}");
     }
-    println!(
-        "targets (DESIGN.md section 11): 30 fps at 1000 particles a part; the demo 25 fps at 500, p99 under 50 ms"
-    );
+    outln!("targets (DESIGN.md section 11): 30 fps at 1000 particles a part; the demo 25 fps at 500, p99 under 50 ms");
     Ok(())
 }

@@ -57,7 +57,7 @@ impl CameraCommand {
                 let cam = booth.camera(&camera)?;
                 let p = DVec3::from_array(point);
                 let px = cam.project_world_to_pixel(p);
-                println!("{:.6} {:.6}", px.x, px.y);
+                outln!("{:.6} {:.6}", px.x, px.y);
                 if !cam.is_in_front(p) {
                     eprintln!("warning: the point is behind camera {camera}; the pixel is its mirror image");
                 }
@@ -67,8 +67,8 @@ impl CameraCommand {
                 let cam = booth.camera(&camera)?;
                 let ray = cam.ray_through_pixel(DVec2::from_array(pixel));
                 let (o, d) = (ray.origin, ray.direction);
-                println!("origin_mm {:.6} {:.6} {:.6}", o.x, o.y, o.z);
-                println!("direction {:.9} {:.9} {:.9}", d.x, d.y, d.z);
+                outln!("origin_mm {:.6} {:.6} {:.6}", o.x, o.y, o.z);
+                outln!("direction {:.9} {:.9} {:.9}", d.x, d.y, d.z);
             }
             CameraCommand::Triangulate { pixels, booth } => {
                 let booth = booth.load()?;
@@ -77,24 +77,27 @@ impl CameraCommand {
                     .map(|(name, uv)| Ok(booth.camera(name)?.ray_through_pixel(DVec2::from_array(*uv))))
                     .collect::<anyhow::Result<Vec<Ray>>>()?;
                 let p = triangulate(&rays).context("cannot triangulate these pixels")?;
-                println!("{:.6} {:.6} {:.6}", p.x, p.y, p.z);
+                outln!("{:.6} {:.6} {:.6}", p.x, p.y, p.z);
                 let worst = rays.iter().map(|r| r.distance_to(p)).fold(0.0, f64::max);
                 eprintln!("largest ray distance {worst:.3} mm");
             }
             CameraCommand::Check { booth } => {
                 let booth = booth.load()?;
-                println!("{}: {} cameras, valid", booth.source.display(), booth.cameras().len());
+                outln!("{}: {} cameras, valid", booth.source.display(), booth.cameras().len());
                 for cam in booth.cameras() {
                     let s = CameraSummary::of(cam);
                     let c = s.centre_mm;
-                    println!("{}:", cam.name);
-                    println!("  centre_mm       {:.3} {:.3} {:.3}", c.x, c.y, c.z);
-                    println!(
+                    outln!("{}:", cam.name);
+                    outln!("  centre_mm       {:.3} {:.3} {:.3}", c.x, c.y, c.z);
+                    outln!(
                         "  fov_deg         {:.1} x {:.1} (pinhole), {:.1} x {:.1} (through the lens)",
-                        s.fov_pinhole_deg.0, s.fov_pinhole_deg.1, s.fov_lens_deg.0, s.fov_lens_deg.1
+                        s.fov_pinhole_deg.0,
+                        s.fov_pinhole_deg.1,
+                        s.fov_lens_deg.0,
+                        s.fov_lens_deg.1
                     );
                     let u = s.up_px_per_100mm;
-                    println!(
+                    outln!(
                         "  world up        {} ({:+.1} columns, {:+.1} rows per 100 mm at {:.0},{:.0},{:.0})",
                         s.up_direction(cam),
                         u.x,
@@ -104,7 +107,7 @@ impl CameraCommand {
                         UP_REFERENCE_MM.z
                     );
                     if !s.sees_reference {
-                        println!("  warning: this camera does not see a standing user's head at the booth centre");
+                        outln!("  warning: this camera does not see a standing user's head at the booth centre");
                     }
                 }
             }

@@ -266,9 +266,10 @@ impl DemoArgs {
     pub fn run(self) -> anyhow::Result<ExitCode> {
         let stop = ww_net::stop_on_signal();
         let (watch, elapsed) = self.booth_run.run(self.particles, self.seconds, &stop, |watch, t_s| {
-            println!("{}", watch.line(t_s));
+            // A closed stdout stops the demo at its summary, not here.
+            let _ = super::write_stdout(format_args!("{}\n", watch.line(t_s)));
         })?;
-        println!("{}", summary(&watch, elapsed));
+        outln!("{}", summary(&watch, elapsed));
         Ok(ExitCode::SUCCESS)
     }
 }

@@ -67,15 +67,15 @@ impl EvalArgs {
             mute: self.mute.clone(),
         };
         let run = evaluate(&booth, &self.scenario, &opts)?;
-        print!("{}", ww_eval::report::tables(&run.summary));
+        out!("{}", ww_eval::report::tables(&run.summary));
         if let Some(path) = &self.json {
             let body = ww_eval::report::json(&run)?;
             std::fs::write(path, body).with_context(|| format!("cannot write {}", path.display()))?;
-            println!("metrics written to {}", path.display());
+            outln!("metrics written to {}", path.display());
         }
         if let Some(path) = &self.plot {
             ww_eval::plot::errors_over_time(&run.errors, &run.summary, path)?;
-            println!("plot written to {}", path.display());
+            outln!("plot written to {}", path.display());
         }
         Ok(ExitCode::SUCCESS)
     }

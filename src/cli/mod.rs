@@ -1,5 +1,22 @@
 //! Command-line definitions and dispatch.
 
+/// `print!` / `println!` that return [`StdoutClosed`] from the calling function when the reader
+/// of stdout has gone (`ww sim truth | head`) instead of panicking, and any other write error
+/// as it is.
+macro_rules! out {
+    ($($arg:tt)*) => {
+        $crate::cli::write_stdout(format_args!($($arg)*))?
+    };
+}
+macro_rules! outln {
+    () => {
+        $crate::cli::write_stdout(format_args!("\n"))?
+    };
+    ($($arg:tt)*) => {
+        $crate::cli::write_stdout(format_args!("{}\n", format_args!($($arg)*)))?
+    };
+}
+
 mod agent;
 mod args;
 mod bench;
@@ -13,6 +30,28 @@ mod tracker;
 mod viewer;
 
 use std::process::ExitCode;
+
+/// The reader of stdout has gone: the command stops quietly, as Unix tools do.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct StdoutClosed;
+
+impl std::fmt::Display for StdoutClosed {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("stdout was closed")
+    }
+}
+
+impl std::error::Error for StdoutClosed {}
+
+/// Writes to stdout; a closed pipe becomes [`StdoutClosed`].
+pub fn write_stdout(text: std::fmt::Arguments<'_>) -> anyhow::Result<()> {
+    use std::io::Write as _;
+    let mut stdout = std::io::stdout().lock();
+    match stdout.write_fmt(text).and_then(|()| stdout.flush()) {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Err(StdoutClosed.into()),
+        other => Ok(other?),
+    }
+}
 
 use clap::{Parser, Subcommand};
 

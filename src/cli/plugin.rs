@@ -70,7 +70,7 @@ impl PluginCommand {
                 let code = load(&engine, &plugin)?;
                 let blob = params.join("\n");
                 let report = run_sequence(&engine, &code, &input, &out, blob.as_bytes())?;
-                println!(
+                outln!(
                     "{}: {} frames, {:.2} ms a frame in the plugin, {} feature pixels on; written to {}",
                     code.info.name,
                     report.frames,
@@ -83,13 +83,13 @@ impl PluginCommand {
                 let engine = PluginEngine::new(Limits::default())?;
                 let code = load(&engine, &plugin)?;
                 let i = &code.info;
-                println!("name         {}", i.name);
-                println!("abi_version  {}", i.abi_version);
-                println!("sha256       {}", i.sha256);
-                println!("size_bytes   {}", i.size_bytes);
-                println!("parameters");
+                outln!("name         {}", i.name);
+                outln!("abi_version  {}", i.abi_version);
+                outln!("sha256       {}", i.sha256);
+                outln!("size_bytes   {}", i.size_bytes);
+                outln!("parameters");
                 for p in &i.params {
-                    println!("  {}={}  {}", p.name, p.default, p.meaning);
+                    outln!("  {}={}  {}", p.name, p.default, p.meaning);
                 }
             }
         }

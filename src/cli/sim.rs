@@ -128,12 +128,12 @@ impl SimCommand {
                 let mut rgb = vec![0; w * h * 3];
                 sim.render(cam, frame, !empty, &mut SimScratch::default(), &mut rgb);
                 image::write_png(&out, w as u32, h as u32, 3, &rgb)?;
-                println!("{}", out.display());
+                outln!("{}", out.display());
             }
             SimCommand::Truth { scenario, frame, booth } => {
                 let (_, sim) = load(&booth, &scenario)?;
                 check_frame(&sim, frame)?;
-                println!("{}", serde_json::to_string_pretty(&sim.truth(frame))?);
+                outln!("{}", serde_json::to_string_pretty(&sim.truth(frame))?);
             }
             SimCommand::Publish {
                 scenario,
@@ -174,7 +174,7 @@ impl SimCommand {
                     keys.prefix()
                 );
                 let report = publish(&sim, &session, &keys, &opts, &stop)?;
-                println!(
+                outln!(
                     "published {} frames in {:.1} s ({:.1} fps), {} skipped, {} lockstep stalls",
                     report.frames,
                     report.elapsed_s,
@@ -200,7 +200,7 @@ impl SimCommand {
                     }
                 }
                 eprintln!();
-                println!("{} frames in {}", n, out.display());
+                outln!("{} frames in {}", n, out.display());
             }
         }
         Ok(ExitCode::SUCCESS)
