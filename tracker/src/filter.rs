@@ -3,7 +3,8 @@
 //!
 //! - tracking (best score above the tracking threshold): estimate by the heaviest cluster (or
 //!   the weighted mean), systematic resampling;
-//! - searching (below it: not yet found, or lost): the adapted resampling of 4.3.1 keeps the
+//! - searching (below it: not yet found, or lost after `lose_after_frames` frames in a row
+//!   below it; until then a tracking filter goes on tracking): the adapted resampling of 4.3.1 keeps the
 //!   particles near the best and respreads the rest (half around the best, half anywhere in
 //!   the limits), which is both the automatic initialisation and the recovery;
 //! - holding (after tracking, the best score below the zero-movement threshold, 4.3.5.1): the
