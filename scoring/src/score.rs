@@ -316,7 +316,7 @@ pub(crate) fn occluded_runs(
 }
 
 /// Pixels of disjoint runs inside columns `0..w`.
-pub(crate) fn clipped_len(runs: &[(i32, i32)], w: i32) -> u32 {
+fn clipped_len(runs: &[(i32, i32)], w: i32) -> u32 {
     runs.iter().map(|&(a, b)| (b.min(w - 1) - a.max(0) + 1).max(0) as u32).sum()
 }
 

@@ -266,7 +266,8 @@ impl DemoArgs {
     pub fn run(self) -> anyhow::Result<ExitCode> {
         let stop = ww_net::stop_on_signal();
         let (watch, elapsed) = self.booth_run.run(self.particles, self.seconds, &stop, |watch, t_s| {
-            // A closed stdout stops the demo at its summary, not here.
+            // With stdout closed these lines are dropped; the summary's write then ends the demo
+            // quietly.
             let _ = super::write_stdout(format_args!("{}\n", watch.line(t_s)));
         })?;
         outln!("{}", summary(&watch, elapsed));

@@ -9,9 +9,6 @@ macro_rules! out {
     };
 }
 macro_rules! outln {
-    () => {
-        $crate::cli::write_stdout(format_args!("\n"))?
-    };
     ($($arg:tt)*) => {
         $crate::cli::write_stdout(format_args!("{}\n", format_args!($($arg)*)))?
     };
@@ -30,6 +27,8 @@ mod tracker;
 mod viewer;
 
 use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
 
 /// The reader of stdout has gone: the command stops quietly, as Unix tools do.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -52,8 +51,6 @@ pub fn write_stdout(text: std::fmt::Arguments<'_>) -> anyhow::Result<()> {
         other => Ok(other?),
     }
 }
-
-use clap::{Parser, Subcommand};
 
 /// Markerless head and hand tracking in a three-camera VR booth.
 #[derive(Debug, Parser)]

@@ -261,7 +261,7 @@ impl<S: Space> Filter<S> {
     /// the particles rank but not how well the best one fits.
     pub fn update_judged(&mut self, scores: &[f64], judged: &[f64], cfg: &LikelihoodConfig) -> Regime {
         let top = weights(scores, cfg.beta, &mut self.weights);
-        let best = if judged.len() == scores.len() && !scores.is_empty() { judged[self.best_index()] } else { top };
+        let best = judged.get(self.best_index()).copied().unwrap_or(top);
         self.best_score = best;
         self.origin.clear();
         self.origin.extend(0..self.particles.len());

@@ -224,7 +224,7 @@ impl Tracker {
     }
 
     /// Every filter's drops from tracking to searching, the first frames' included.
-    pub fn filter_losses(&self) -> u32 {
+    fn filter_losses(&self) -> u32 {
         match &self.whole {
             Some(w) => w.losses,
             None => self.root.losses + self.shoulders.iter().chain(&self.elbows).map(|f| f.losses).sum::<u32>(),
