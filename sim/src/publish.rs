@@ -22,7 +22,7 @@ use serde::Deserialize;
 use thiserror::Error;
 use ww_model::keys::Keys;
 use ww_model::wire::{PixelFormat, RawFrame, now_us};
-use zenoh::qos::CongestionControl;
+use zenoh::qos::{CongestionControl, Priority};
 use zenoh::sample::SampleKind;
 use zenoh::{Session, Wait};
 
@@ -152,9 +152,14 @@ pub fn publish(
         publishers
             .push(session.declare_publisher(key.clone()).congestion_control(congestion).wait().map_err(zerr(key))?);
     }
+    // The truth is small and every frame's is wanted (`ww demo` scores each frame with it): it
+    // blocks rather than drops, on its own priority queue so it never waits behind the frames
+    // (with the default drop, `ww demo` received the truth of 106 of some 900 frames).
     let truth_pub = session
         .declare_publisher(keys.sim_truth())
         .encoding(zenoh::bytes::Encoding::APPLICATION_JSON)
+        .congestion_control(CongestionControl::Block)
+        .priority(Priority::DataHigh)
         .wait()
         .map_err(zerr(keys.sim_truth()))?;
 
@@ -210,6 +215,13 @@ pub fn publish(
         }
         // Stamped when the frame is complete, as a camera driver stamps a frame it delivers.
         let capture_us = now_us();
+        // The truth first: it is small, and a consumer scoring the tracker's answer for this
+        // frame then has it before the answer can come.
+        if let Some(k) = frame {
+            let truth = crate::Truth { frame: seq, ..sim.truth(k) };
+            truth_pub.put(serde_json::to_vec(&truth).unwrap_or_default()).wait().map_err(zerr("put truth"))?;
+            report.frames += 1;
+        }
         for (cam, publisher) in publishers.iter().enumerate() {
             let (w, h) = sim.frame_size(cam);
             let raw = RawFrame::new(
@@ -223,11 +235,6 @@ pub fn publish(
             let bytes = raw.encode();
             buffers[cam].1 = raw.pixels;
             publisher.put(bytes).wait().map_err(zerr(format!("put {}", keys.cam_raw(&names[cam]))))?;
-        }
-        if let Some(k) = frame {
-            let truth = crate::Truth { frame: seq, ..sim.truth(k) };
-            truth_pub.put(serde_json::to_vec(&truth).unwrap_or_default()).wait().map_err(zerr("put truth"))?;
-            report.frames += 1;
         }
         published_since += 1;
         if opts.max_frames.is_some_and(|m| report.frames >= m) {

@@ -191,7 +191,23 @@ pub(crate) struct Watch {
     tracked_span: Option<(Instant, Instant)>,
     last_status: Option<Value>,
     last_hands: Option<LastHands>,
+    /// Hands that came before their frame's truth (the truth travels through the router, the
+    /// hands can overtake it), by frame.
+    pending: BTreeMap<u64, Hands>,
 }
+
+/// One `ww/hands` message as the demo scores it.
+#[derive(Debug, Clone, Copy)]
+struct Hands {
+    palms_m: [[f64; 3]; 2],
+    tracking: bool,
+    /// Capture to arrival here, ms.
+    arrival_ms: Option<f64>,
+    arrived: Instant,
+}
+
+/// Hands kept waiting for their truth; older ones are scored without it.
+const PENDING_HANDS: usize = 64;
 
 impl Watch {
     /// Frames with truth a second, from the first to the last (start-up and shutdown left out).
@@ -208,6 +224,9 @@ impl Watch {
             while self.truth.len() > 600 {
                 self.truth.pop_first();
             }
+            if let Some(h) = self.pending.remove(&f) {
+                self.score(f, h);
+            }
         }
     }
 
@@ -216,20 +235,43 @@ impl Watch {
         else {
             return;
         };
-        let err = self.truth.get(&f).map(|t| [dist_cm(l, t[0]), dist_cm(r, t[1])]);
-        if let Some(e) = err {
-            if let Some(capture_us) = v["capture_time_us"].as_u64() {
-                self.arrival_ms.push(ww_model::wire::now_us().saturating_sub(capture_us) as f64 / 1000.0);
-            }
-            let now = Instant::now();
-            self.tracked_span = Some((self.tracked_span.map_or(now, |(first, _)| first), now));
-            self.errors_cm.extend(e);
-            self.tracking.1 += 1;
-            if v["tracking"].as_bool() == Some(true) {
-                self.tracking.0 += 1;
+        let arrival_ms =
+            v["capture_time_us"].as_u64().map(|c| ww_model::wire::now_us().saturating_sub(c) as f64 / 1000.0);
+        let h = Hands {
+            palms_m: [l, r],
+            tracking: v["tracking"].as_bool() == Some(true),
+            arrival_ms,
+            arrived: Instant::now(),
+        };
+        if self.truth.contains_key(&f) {
+            self.score(f, h);
+        } else {
+            self.last_hands = Some((f, [l, r], None));
+            self.pending.insert(f, h);
+            while self.pending.len() > PENDING_HANDS {
+                self.pending.pop_first();
             }
         }
-        self.last_hands = Some((f, [l, r], err));
+    }
+
+    /// Scores hands against their frame's truth (which must be there).
+    fn score(&mut self, f: u64, h: Hands) {
+        let Some(t) = self.truth.get(&f) else { return };
+        let [l, r] = h.palms_m;
+        let e = [dist_cm(l, t[0]), dist_cm(r, t[1])];
+        if let Some(ms) = h.arrival_ms {
+            self.arrival_ms.push(ms);
+        }
+        self.tracked_span =
+            Some(self.tracked_span.map_or((h.arrived, h.arrived), |(a, b)| (a.min(h.arrived), b.max(h.arrived))));
+        self.errors_cm.extend(e);
+        self.tracking.1 += 1;
+        if h.tracking {
+            self.tracking.0 += 1;
+        }
+        if self.last_hands.is_none_or(|(last, _, _)| last <= f) {
+            self.last_hands = Some((f, [l, r], Some(e)));
+        }
     }
 
     fn line(&self, t_s: f64) -> String {
@@ -435,4 +477,37 @@ fn summary(w: &Watch, elapsed_s: f64) -> String {
         p50,
         p99,
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use serde_json::json;
+
+    use super::Watch;
+
+    fn truth(frame: u64, left_x_mm: f64) -> serde_json::Value {
+        json!({"frame": frame, "joints_mm": {"left_palm": [left_x_mm, 1000.0, 1000.0], "right_palm": [300.0, 1000.0, 1000.0]}})
+    }
+
+    fn hands(frame: u64, left_x_m: f64) -> serde_json::Value {
+        json!({"frame": frame, "tracking": true,
+               "left": {"raw_m": [left_x_m, 1.0, 1.0]}, "right": {"raw_m": [0.3, 1.0, 1.0]}})
+    }
+
+    #[test]
+    fn hands_that_overtake_their_truth_are_scored_when_it_comes() {
+        let mut w = Watch::default();
+        w.truth(&truth(1, -300.0));
+        w.hands(&hands(1, -0.29)); // truth first: scored at once
+        w.hands(&hands(2, -0.25)); // before its truth
+        assert_eq!(w.tracking, (1, 1));
+        w.truth(&truth(2, -300.0));
+        assert_eq!(w.tracking, (2, 2));
+        let left: Vec<f64> = w.errors_cm.iter().step_by(2).copied().collect();
+        assert_eq!(left.len(), 2);
+        assert!((left[0] - 1.0).abs() < 1e-9 && (left[1] - 5.0).abs() < 1e-9, "{left:?}");
+        // A truth for a frame nobody answered scores nothing.
+        w.truth(&truth(3, -300.0));
+        assert_eq!(w.tracking, (2, 2));
+    }
 }
