@@ -1,5 +1,6 @@
 //! Rendering speed of the synthetic booth: one camera-frame with the person (target: at most
-//! 10 ms on one core), against the static part alone (the empty booth) in the same run.
+//! 10 ms on one core), against the exact passes and the static part alone (the empty booth) in
+//! the same run.
 
 use std::path::Path;
 
@@ -24,6 +25,14 @@ fn bench(c: &mut Criterion) {
             })
         });
     }
+    // The exact passes (the reference), in the same run.
+    let mut frame = 0;
+    group.bench_function("right_person_exact", |b| {
+        b.iter(|| {
+            frame = (frame + 7) % sim.frame_count();
+            sim.render_exact(1, frame, true, &mut scratch, &mut out)
+        })
+    });
     group.bench_function("right_empty", |b| b.iter(|| sim.render(1, 0, false, &mut scratch, &mut out)));
     group.finish();
 }

@@ -164,11 +164,29 @@ impl Sim {
         scratch: &mut SimScratch,
         out: &mut [u8],
     ) -> RenderStats {
+        self.build_person(frame, with_person, scratch);
+        self.renderer.render(camera, &scratch.prims, frame, &mut scratch.render, out)
+    }
+
+    /// [`Self::render`] with every pixel traced against every part (the reference the
+    /// adaptive passes are tested against).
+    pub fn render_exact(
+        &self,
+        camera: usize,
+        frame: u64,
+        with_person: bool,
+        scratch: &mut SimScratch,
+        out: &mut [u8],
+    ) -> RenderStats {
+        self.build_person(frame, with_person, scratch);
+        self.renderer.render_exact(camera, &scratch.prims, frame, &mut scratch.render, out)
+    }
+
+    fn build_person(&self, frame: u64, with_person: bool, scratch: &mut SimScratch) {
         if with_person {
             render::person::build(&self.skeleton(frame), &self.dims, &self.scenario.file.subject, &mut scratch.prims);
         } else {
             scratch.prims.clear();
         }
-        self.renderer.render(camera, &scratch.prims, frame, &mut scratch.render, out)
     }
 }

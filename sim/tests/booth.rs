@@ -103,6 +103,34 @@ fn a_limb_leaving_the_frame_is_drawn_up_to_the_frames_edge() {
 }
 
 #[test]
+fn the_adaptive_passes_match_the_exact_render_but_for_a_few_pixels_at_half_the_tests() {
+    let mut scratch = SimScratch::default();
+    let (mut tests, mut exact_tests) = (0usize, 0usize);
+    for (scenario, frames) in
+        [("gestures.toml", [100u64, 600]), ("mocap-punch.toml", [150, 300]), ("clay.toml", [100, 300])]
+    {
+        let sim = sim(scenario);
+        for frame in frames {
+            for cam in 0..sim.camera_names().len() {
+                let (w, h) = sim.frame_size(cam);
+                let (mut fast, mut exact) = (vec![0; w * h * 3], vec![0; w * h * 3]);
+                let a = sim.render(cam, frame, true, &mut scratch, &mut fast);
+                let b = sim.render_exact(cam, frame, true, &mut scratch, &mut exact);
+                let differ = fast.chunks(3).zip(exact.chunks(3)).filter(|(x, y)| x != y).count();
+                assert!(b.person > 10_000 && b.shadow > 1_000, "{scenario} {frame} {cam}: {b:?}");
+                // Measured: 0 to 6 pixels a frame (a part's edge between two anchors).
+                assert!(differ <= 20, "{scenario} frame {frame} camera {cam}: {differ} pixels differ");
+                assert!(a.person.abs_diff(b.person) <= 10, "{a:?} against {b:?}");
+                tests += a.person_tests + a.shadow_tests;
+                exact_tests += b.person_tests + b.shadow_tests;
+            }
+        }
+    }
+    // Measured: 0.51 of the exact passes' tests.
+    assert!(tests * 10 < exact_tests * 6, "{tests} tests against {exact_tests}");
+}
+
+#[test]
 fn rendering_is_deterministic() {
     let a = sim("gestures.toml");
     let b = sim("gestures.toml");

@@ -9,6 +9,7 @@
 //! seed and frame always give the same bytes.
 
 pub mod booth;
+mod passes;
 pub mod person;
 pub mod seen;
 pub mod shapes;
@@ -66,7 +67,10 @@ pub struct Scratch {
     boxes: Vec<Option<[usize; 4]>>,
     tiles: Vec<u64>,
     shadow_cells: Vec<u64>,
-    person: Vec<bool>,
+    /// Per pixel, the part the camera sees there (or `passes::NO_PART`).
+    hit: Vec<u8>,
+    /// Per booth anchor pixel, the part whose shadow falls there (or `passes::NO_PART`).
+    shade_by: Vec<u8>,
     /// The parts seen from the camera, and from the light.
     seen: Vec<Seen>,
     seen_from_light: Vec<Seen>,
@@ -145,7 +149,7 @@ impl Renderer {
     }
 
     /// Renders camera `camera`'s frame `frame` with the person `prims` (empty: the empty booth)
-    /// into `out` (RGB, `width * height * 3` bytes). At most 64 parts.
+    /// into `out` (RGB, `width * height * 3` bytes), with the adaptive passes. At most 64 parts.
     pub fn render(
         &self,
         camera: usize,
@@ -154,27 +158,46 @@ impl Renderer {
         scratch: &mut Scratch,
         out: &mut [u8],
     ) -> RenderStats {
+        self.render_with(camera, prims, frame, true, scratch, out)
+    }
+
+    /// [`Self::render`] with every pixel tested against every part: the reference.
+    pub fn render_exact(
+        &self,
+        camera: usize,
+        prims: &[Primitive],
+        frame: u64,
+        scratch: &mut Scratch,
+        out: &mut [u8],
+    ) -> RenderStats {
+        self.render_with(camera, prims, frame, false, scratch, out)
+    }
+
+    fn render_with(
+        &self,
+        camera: usize,
+        prims: &[Primitive],
+        frame: u64,
+        adaptive: bool,
+        scratch: &mut Scratch,
+        out: &mut [u8],
+    ) -> RenderStats {
         let view = &self.views[camera];
         let n = view.width * view.height;
         assert_eq!(out.len(), n * 3, "output buffer must be width * height * 3 bytes");
         assert!(prims.len() <= 64, "at most 64 parts");
         let mut stats = RenderStats::default();
-        scratch.person.clear();
-        scratch.person.resize(n, false);
-        self.trace_person(view, prims, scratch, out, &mut stats);
-        self.fill_booth(view, prims, scratch, out, &mut stats);
+        scratch.hit.clear();
+        scratch.hit.resize(n, passes::NO_PART);
+        Self::bin_parts(view, prims, scratch);
+        self.trace_person(view, prims, adaptive, scratch, out, &mut stats);
+        self.fill_booth(view, prims, adaptive, scratch, out, &mut stats);
         self.sensor(camera, frame, out);
         stats
     }
 
-    fn trace_person(
-        &self,
-        view: &CameraView,
-        prims: &[Primitive],
-        scratch: &mut Scratch,
-        out: &mut [u8],
-        stats: &mut RenderStats,
-    ) {
+    /// Bins the parts' image boxes into tiles and sees every part from the camera.
+    fn bin_parts(view: &CameraView, prims: &[Primitive], scratch: &mut Scratch) {
         let (tw, th) = (view.width.div_ceil(TILE), view.height.div_ceil(TILE));
         scratch.tiles.clear();
         scratch.tiles.resize(tw * th, 0);
@@ -197,85 +220,6 @@ impl Renderer {
         }
         scratch.seen.clear();
         scratch.seen.extend(prims.iter().map(|p| Seen::new(&p.shape, view.origin)));
-        let seen = &scratch.seen;
-        for ty in 0..th {
-            for tx in 0..tw {
-                let bits = scratch.tiles[ty * tw + tx];
-                if bits == 0 {
-                    continue;
-                }
-                for y in ty * TILE..((ty + 1) * TILE).min(view.height) {
-                    for x in tx * TILE..((tx + 1) * TILE).min(view.width) {
-                        let idx = y * view.width + x;
-                        let d = DVec3::from_array(view.dirs[idx].map(f64::from));
-                        let mut best: Option<(f64, DVec3, DVec3)> = None;
-                        let mut t_max = f64::from(view.static_t[idx]);
-                        let mut rest = bits;
-                        while rest != 0 {
-                            let i = rest.trailing_zeros() as usize;
-                            rest &= rest - 1;
-                            let Some([bx0, bx1, by0, by1]) = scratch.boxes[i] else { continue };
-                            if x < bx0 || x > bx1 || y < by0 || y > by1 {
-                                continue;
-                            }
-                            let shape = &seen[i];
-                            stats.person_tests += 1;
-                            if !shape.may_hit(d, 0.0) {
-                                continue;
-                            }
-                            if let Some((t, normal)) = shape.intersect(d, t_max) {
-                                t_max = t;
-                                best = Some((t, normal, prims[i].albedo));
-                            }
-                        }
-                        stats.traced += 1;
-                        if let Some((t, normal, albedo)) = best {
-                            let c = shade(albedo, normal, view.origin + d * t, self.light, 1.0);
-                            out[idx * 3..idx * 3 + 3].copy_from_slice(&c);
-                            scratch.person[idx] = true;
-                            stats.person += 1;
-                        }
-                    }
-                }
-            }
-        }
-    }
-
-    fn fill_booth(
-        &self,
-        view: &CameraView,
-        prims: &[Primitive],
-        scratch: &mut Scratch,
-        out: &mut [u8],
-        stats: &mut RenderStats,
-    ) {
-        scratch.seen_from_light.clear();
-        scratch.seen_from_light.extend(prims.iter().map(|p| Seen::new(&p.shape, self.light)));
-        let seen = &scratch.seen_from_light;
-        let any = self.shadows && self.shadow_grid(prims, seen, &mut scratch.shadow_cells);
-        for idx in 0..view.width * view.height {
-            if scratch.person[idx] {
-                continue;
-            }
-            let mut colour = view.lit[idx];
-            let mut rest = if any { scratch.shadow_cells[usize::from(view.light_cell[idx])] } else { 0 };
-            if rest != 0 {
-                let [dx, dy, dz, dist] = view.from_light[idx].map(f64::from);
-                let dir = DVec3::new(dx, dy, dz);
-                while rest != 0 {
-                    let i = rest.trailing_zeros() as usize;
-                    rest &= rest - 1;
-                    let shape = &seen[i];
-                    stats.shadow_tests += 1;
-                    if shape.may_hit(dir, 0.0) && shape.intersect(dir, dist - 1.0).is_some() {
-                        colour = view.shadowed[idx];
-                        stats.shadow += 1;
-                        break;
-                    }
-                }
-            }
-            out[idx * 3..idx * 3 + 3].copy_from_slice(&colour);
-        }
     }
 
     /// Marks, for every part, the light-direction cells its shadow can fall in. False when
@@ -469,7 +413,8 @@ fn shade(albedo: DVec3, normal: DVec3, point: DVec3, light: DVec3, direct: f64) 
     let lambert = normal.dot(to_light / dist).max(0.0);
     let falloff = 1.0 / (1.0 + (dist / 4500.0).powi(2));
     let c = albedo * (AMBIENT + DIRECT * direct * lambert * falloff) * 255.0;
-    [c.x, c.y, c.z].map(|v| v.round().clamp(0.0, 255.0) as u8)
+    // `+ 0.5` and truncation: the rounding of non-negative values without libm's call.
+    [c.x, c.y, c.z].map(|v| (v.clamp(0.0, 255.0) + 0.5) as u8)
 }
 
 #[cfg(test)]
