@@ -292,7 +292,9 @@ pub fn run(
             continue;
         };
         let start = Instant::now();
-        let (frame, outcome) = match pipeline.process(&raw) {
+        let processed_frame = pipeline.process(&raw);
+        queue.recycle(raw.pixels);
+        let (frame, outcome) = match processed_frame {
             Ok(r) => r,
             Err(e) => {
                 counters.bad.fetch_add(1, Ordering::Relaxed);

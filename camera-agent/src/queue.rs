@@ -1,5 +1,8 @@
 //! A bounded queue of raw frames between the source and the frame loop: when it is full the
-//! oldest frame is dropped (and counted), so an overloaded agent works on recent frames.
+//! oldest frame is dropped (and counted), so an overloaded agent works on recent frames. It
+//! also keeps the pixel buffers of frames that were processed or dropped, for the source to
+//! decode the next frames into (a frame is some 0.9 MB; allocating it anew every frame cost
+//! page faults).
 
 use std::collections::VecDeque;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -15,6 +18,7 @@ pub struct FrameQueue {
     ready: Condvar,
     capacity: usize,
     dropped: AtomicU64,
+    spare: Mutex<Vec<Vec<u8>>>,
 }
 
 impl FrameQueue {
@@ -25,6 +29,7 @@ impl FrameQueue {
             ready: Condvar::new(),
             capacity: capacity.max(1),
             dropped: AtomicU64::new(0),
+            spare: Mutex::new(Vec::new()),
         }
     }
 
@@ -32,12 +37,29 @@ impl FrameQueue {
     pub fn push(&self, frame: RawFrame) {
         let mut q = self.frames.lock().unwrap_or_else(|e| e.into_inner());
         q.push_back(frame);
+        let mut dropped = Vec::new();
         while q.len() > self.capacity {
-            q.pop_front();
+            dropped.extend(q.pop_front());
             self.dropped.fetch_add(1, Ordering::Relaxed);
         }
         drop(q);
         self.ready.notify_one();
+        for frame in dropped {
+            self.recycle(frame.pixels);
+        }
+    }
+
+    /// A buffer to decode the next frame into (a recycled one when there is one).
+    pub fn spare_buffer(&self) -> Vec<u8> {
+        self.spare.lock().unwrap_or_else(|e| e.into_inner()).pop().unwrap_or_default()
+    }
+
+    /// Keeps a frame's pixel buffer for [`Self::spare_buffer`] (a few at most).
+    pub fn recycle(&self, buffer: Vec<u8>) {
+        let mut spare = self.spare.lock().unwrap_or_else(|e| e.into_inner());
+        if spare.len() <= self.capacity {
+            spare.push(buffer);
+        }
     }
 
     /// The oldest waiting frame, waiting at most `timeout` for one.
@@ -68,5 +90,24 @@ mod tests {
         assert_eq!(q.pop(Duration::ZERO).map(|f| f.frame_index), Some(3));
         assert_eq!(q.pop(Duration::ZERO).map(|f| f.frame_index), Some(4));
         assert!(q.pop(Duration::from_millis(1)).is_none());
+    }
+
+    #[test]
+    fn buffers_of_dropped_and_recycled_frames_come_back() {
+        let q = FrameQueue::new(1);
+        assert_eq!(q.spare_buffer().capacity(), 0, "none kept yet");
+        q.push(RawFrame::new(0, 0, 1, 1, PixelFormat::Gray8, Vec::with_capacity(100)));
+        q.push(RawFrame::new(1, 0, 1, 1, PixelFormat::Gray8, vec![0]));
+        assert_eq!(q.dropped(), 1);
+        assert_eq!(q.spare_buffer().capacity(), 100, "the dropped frame's buffer");
+        let f = q.pop(Duration::ZERO).unwrap();
+        let ptr = f.pixels.as_ptr();
+        q.recycle(f.pixels);
+        assert_eq!(q.spare_buffer().as_ptr(), ptr);
+        // At most capacity + 1 kept.
+        for _ in 0..5 {
+            q.recycle(vec![0; 8]);
+        }
+        assert_eq!(q.spare.lock().unwrap().len(), 2);
     }
 }

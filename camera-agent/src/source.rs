@@ -85,9 +85,11 @@ pub fn start_source(
             let key = keys.cam_raw(camera);
             let sub = session
                 .declare_subscriber(&key)
-                .callback(move |sample| match RawFrame::decode(&sample.payload().to_bytes()) {
-                    Ok(frame) => queue.push(frame),
-                    Err(e) => bad(format!("raw frame on {}: {e}", sample.key_expr())),
+                .callback(move |sample| {
+                    match RawFrame::decode_pieces(sample.payload().slices(), queue.spare_buffer()) {
+                        Ok(frame) => queue.push(frame),
+                        Err(e) => bad(format!("raw frame on {}: {e}", sample.key_expr())),
+                    }
                 })
                 .wait()
                 .map_err(|e| format!("subscribing to {key}: {e}"))?;

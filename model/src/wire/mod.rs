@@ -125,27 +125,77 @@ impl RawFrame {
     /// Decodes and checks the sizes.
     pub fn decode(bytes: &[u8]) -> Result<Self, WireError> {
         let f: Self = decode(bytes, "raw frame")?;
-        if f.width == 0 || f.height == 0 || f.width > MAX_FRAME_SIDE || f.height > MAX_FRAME_SIDE {
-            return Err(WireError::Size {
-                what: "raw frame",
-                message: format!("size {}x{} is not usable", f.width, f.height),
-            });
-        }
-        let want = f.width as usize * f.height as usize * f.format.channels();
-        if f.pixels.len() != want {
-            return Err(WireError::Size {
-                what: "raw frame",
-                message: format!(
-                    "{} pixel bytes for {}x{} {:?} (expected {want})",
-                    f.pixels.len(),
-                    f.width,
-                    f.height,
-                    f.format
-                ),
-            });
-        }
+        check_size(f.width, f.height, f.format, f.pixels.len())?;
         Ok(f)
     }
+
+    /// [`Self::decode`] for a payload in pieces (a fragmented Zenoh payload), the pixels copied
+    /// into `pixels`'s buffer (cleared first): one copy, and no allocation once the buffer is as
+    /// large as a frame, instead of joining the pieces and allocating the pixels.
+    pub fn decode_pieces<'a>(
+        mut pieces: impl Iterator<Item = &'a [u8]>,
+        mut pixels: Vec<u8>,
+    ) -> Result<Self, WireError> {
+        let malformed = |message: String| WireError::Malformed { what: "raw frame", message };
+        let first = pieces.next().unwrap_or_default();
+        let Ok((head, rest)) = postcard::take_from_bytes::<RawFrameHead>(first) else {
+            // The fields before the pixels are not all in the first piece: join them (rare).
+            let mut joined = first.to_vec();
+            pieces.for_each(|p| joined.extend_from_slice(p));
+            return Self::decode(&joined);
+        };
+        if head.version != WIRE_VERSION {
+            return Err(WireError::Version { got: head.version, expected: WIRE_VERSION });
+        }
+        // Checked before anything is reserved: a forged length cannot claim memory.
+        check_size(head.width, head.height, head.format, head.pixel_len)?;
+        pixels.clear();
+        pixels.reserve_exact(head.pixel_len);
+        for piece in std::iter::once(rest).chain(pieces) {
+            let take = piece.len().min(head.pixel_len - pixels.len());
+            pixels.extend_from_slice(&piece[..take]);
+        }
+        if pixels.len() != head.pixel_len {
+            return Err(malformed(format!("{} of {} pixel bytes", pixels.len(), head.pixel_len)));
+        }
+        Ok(Self {
+            version: head.version,
+            frame_index: head.frame_index,
+            capture_time_us: head.capture_time_us,
+            width: head.width,
+            height: head.height,
+            format: head.format,
+            pixels,
+        })
+    }
+}
+
+/// A [`RawFrame`]'s fields before the pixels, and the pixels' length: the same postcard layout
+/// (a byte string is its varint length, then the bytes).
+#[derive(Deserialize)]
+struct RawFrameHead {
+    version: u16,
+    frame_index: u64,
+    capture_time_us: u64,
+    width: u32,
+    height: u32,
+    format: PixelFormat,
+    pixel_len: usize,
+}
+
+/// Whether a frame's size is usable and `pixel_len` bytes fill it exactly.
+fn check_size(width: u32, height: u32, format: PixelFormat, pixel_len: usize) -> Result<(), WireError> {
+    if width == 0 || height == 0 || width > MAX_FRAME_SIDE || height > MAX_FRAME_SIDE {
+        return Err(WireError::Size { what: "raw frame", message: format!("size {width}x{height} is not usable") });
+    }
+    let want = width as usize * height as usize * format.channels();
+    if pixel_len != want {
+        return Err(WireError::Size {
+            what: "raw frame",
+            message: format!("{pixel_len} pixel bytes for {width}x{height} {format:?} (expected {want})"),
+        });
+    }
+    Ok(())
 }
 
 /// Microseconds since the Unix epoch, now.
@@ -156,6 +206,39 @@ pub fn now_us() -> u64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn raw_frames_decode_from_pieces_into_the_given_buffer() {
+        let pixels: Vec<u8> = (0..4 * 3 * 3).map(|i| i as u8).collect();
+        let frame = RawFrame::new(7, 99, 4, 3, PixelFormat::Rgb8, pixels);
+        let bytes = frame.encode();
+        let buffer = Vec::with_capacity(64);
+        let ptr = buffer.as_ptr();
+        // Split after the fields, inside the pixels, and at the end.
+        let cut = bytes.len() - 36 + 5;
+        let pieces = [&bytes[..bytes.len() - 36], &bytes[bytes.len() - 36..cut], &bytes[cut..]];
+        let decoded = RawFrame::decode_pieces(pieces.into_iter(), buffer).unwrap();
+        assert_eq!(decoded, frame);
+        assert_eq!(decoded.pixels.as_ptr(), ptr, "the given buffer is reused");
+        // The fields themselves split: joined first, same frame.
+        let decoded = RawFrame::decode_pieces([&bytes[..3], &bytes[3..]].into_iter(), Vec::new()).unwrap();
+        assert_eq!(decoded, frame);
+        // Too few pixels, a forged size, another version.
+        let short = RawFrame::decode_pieces(std::iter::once(&bytes[..bytes.len() - 1]), Vec::new());
+        assert!(matches!(short, Err(WireError::Malformed { .. })), "{short:?}");
+        let mut forged = RawFrame::new(7, 99, 8000, 8000, PixelFormat::Rgb8, Vec::new()).encode();
+        forged.extend_from_slice(&[0; 16]);
+        assert!(matches!(
+            RawFrame::decode_pieces(std::iter::once(&forged[..]), Vec::new()),
+            Err(WireError::Size { .. })
+        ));
+        let mut old = bytes.clone();
+        old[0] = 1;
+        assert!(matches!(
+            RawFrame::decode_pieces(std::iter::once(&old[..]), Vec::new()),
+            Err(WireError::Version { got: 1, .. })
+        ));
+    }
 
     #[test]
     fn raw_frames_round_trip_and_check_sizes() {
