@@ -103,7 +103,8 @@ mod tests {
         let f = q.pop(Duration::ZERO).unwrap();
         let ptr = f.pixels.as_ptr();
         q.recycle(f.pixels);
-        assert_eq!(q.spare_buffer().as_ptr(), ptr);
+        let back = q.spare_buffer();
+        assert_eq!(back.as_ptr(), ptr);
         // At most capacity + 1 kept.
         for _ in 0..5 {
             q.recycle(vec![0; 8]);
