@@ -313,17 +313,8 @@ pub fn run(
             }
             FrameOutcome::Stopped => {}
         }
-        let w = pipeline.view().width_px;
-        let h = pipeline.view().height_px;
-        let packed =
-            FeatureFrame::pack(frame.index, frame.capture_time_us, w, h, &frame.feature, std::mem::take(&mut bits));
-        let _ = feature_pub.put(packed.encode()).wait();
-        bits = packed.bits;
-        let preview_due = cfg.preview_every > 0 && frame.index.is_multiple_of(u64::from(cfg.preview_every));
-        if let Some(png) = preview_due.then(|| preview(pipeline.undistorted(), w, h, cfg.preview_scale)).flatten() {
-            let _ = preview_pub.put(png).wait();
-        }
-        let evicted = ring.write().unwrap_or_else(|e| e.into_inner()).push(Arc::new(frame));
+        let frame = Arc::new(frame);
+        let evicted = ring.write().unwrap_or_else(|e| e.into_inner()).push(frame.clone());
         if let Some(old) = evicted {
             pipeline.recycle(old);
         }
@@ -335,7 +326,19 @@ pub fn run(
             rates = (window.1 as f64 / secs, window.2.as_secs_f64() * 1000.0 / window.1.max(1) as f64);
             window = (Instant::now(), 0, Duration::ZERO);
         }
+        // The tracker starts scoring this frame when the status says it is here: the status goes
+        // out before the feature frame and the preview, which only viewers read.
         publish_status(&status_pub, &status(&id, &ring, &pipeline, &queue, &counters, processed, rates));
+        let w = pipeline.view().width_px;
+        let h = pipeline.view().height_px;
+        let packed =
+            FeatureFrame::pack(frame.index, frame.capture_time_us, w, h, &frame.feature, std::mem::take(&mut bits));
+        let _ = feature_pub.put(packed.encode()).wait();
+        bits = packed.bits;
+        let preview_due = cfg.preview_every > 0 && frame.index.is_multiple_of(u64::from(cfg.preview_every));
+        if let Some(png) = preview_due.then(|| preview(pipeline.undistorted(), w, h, cfg.preview_scale)).flatten() {
+            let _ = preview_pub.put(png).wait();
+        }
         last_status = Instant::now();
     }
     drop(_score_q);
