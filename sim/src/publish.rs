@@ -153,8 +153,7 @@ pub fn publish(
             .push(session.declare_publisher(key.clone()).congestion_control(congestion).wait().map_err(zerr(key))?);
     }
     // The truth is small and every frame's is wanted (`ww demo` scores each frame with it): it
-    // blocks rather than drops, on its own priority queue so it never waits behind the frames
-    // (with the default drop, `ww demo` received the truth of 106 of some 900 frames).
+    // blocks rather than drops, on its own priority so it does not queue behind the frames.
     let truth_pub = session
         .declare_publisher(keys.sim_truth())
         .encoding(zenoh::bytes::Encoding::APPLICATION_JSON)
@@ -216,7 +215,8 @@ pub fn publish(
         // Stamped when the frame is complete, as a camera driver stamps a frame it delivers.
         let capture_us = now_us();
         // The truth first: it is small, and a consumer scoring the tracker's answer for this
-        // frame then has it before the answer can come.
+        // frame mostly has it before the answer (not always: it may take another path, and
+        // `ww demo` holds answers until their truth comes).
         if let Some(k) = frame {
             let truth = crate::Truth { frame: seq, ..sim.truth(k) };
             truth_pub.put(serde_json::to_vec(&truth).unwrap_or_default()).wait().map_err(zerr("put truth"))?;

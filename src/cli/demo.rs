@@ -206,7 +206,8 @@ struct Hands {
     arrived: Instant,
 }
 
-/// Hands kept waiting for their truth; older ones are scored without it.
+/// Hands kept waiting for their truth; older ones are dropped unscored (the empty booth's
+/// frames before the person steps in have no truth).
 const PENDING_HANDS: usize = 64;
 
 impl Watch {
@@ -254,7 +255,7 @@ impl Watch {
         }
     }
 
-    /// Scores hands against their frame's truth (which must be there).
+    /// Scores hands against their frame's truth, if it is there.
     fn score(&mut self, f: u64, h: Hands) {
         let Some(t) = self.truth.get(&f) else { return };
         let [l, r] = h.palms_m;

@@ -9,8 +9,8 @@
 //! pass. A part thinner than two pixels that falls between anchors is lost; nothing the person
 //! is made of is that thin at the booth's distances (the test measures how many pixels differ).
 //! A first level of anchors four pixels apart tested fewer parts still (0.40 of the exact
-//! passes' tests against 0.51) but took longer (0.81 of the exact passes' time against 0.74):
-//! the part the anchors agree on misses more often that far apart.
+//! passes' tests against 0.51) but took longer (0.81 of the exact passes' time against 0.74;
+//! why was not measured), and was not kept.
 
 use glam::DVec3;
 
