@@ -37,16 +37,15 @@ impl FrameQueue {
     pub fn push(&self, frame: RawFrame) {
         let mut q = self.frames.lock().unwrap_or_else(|e| e.into_inner());
         q.push_back(frame);
-        let mut dropped = Vec::new();
         while q.len() > self.capacity {
-            dropped.extend(q.pop_front());
+            if let Some(old) = q.pop_front() {
+                // `spare` is only ever locked alone or after `frames`: no lock-order cycle.
+                self.recycle(old.pixels);
+            }
             self.dropped.fetch_add(1, Ordering::Relaxed);
         }
         drop(q);
         self.ready.notify_one();
-        for frame in dropped {
-            self.recycle(frame.pixels);
-        }
     }
 
     /// A buffer to decode the next frame into (a recycled one when there is one).

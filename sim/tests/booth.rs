@@ -118,7 +118,7 @@ fn the_adaptive_passes_match_the_exact_render_but_for_a_few_pixels_at_half_the_t
                 let b = sim.render_exact(cam, frame, true, &mut scratch, &mut exact);
                 let differ = fast.chunks(3).zip(exact.chunks(3)).filter(|(x, y)| x != y).count();
                 assert!(b.person > 10_000 && b.shadow > 1_000, "{scenario} {frame} {cam}: {b:?}");
-                // Measured: 0 to 6 pixels a frame (a part's edge between two anchors).
+                // Measured: 0 to 5 pixels a frame here (a part's edge between two anchors).
                 assert!(differ <= 20, "{scenario} frame {frame} camera {cam}: {differ} pixels differ");
                 assert!(a.person.abs_diff(b.person) <= 10, "{a:?} against {b:?}");
                 tests += a.person_tests + a.shadow_tests;
@@ -126,7 +126,7 @@ fn the_adaptive_passes_match_the_exact_render_but_for_a_few_pixels_at_half_the_t
             }
         }
     }
-    // Measured: 0.51 of the exact passes' tests.
+    // Measured: 0.50 of the exact passes' tests on these frames.
     assert!(tests * 10 < exact_tests * 6, "{tests} tests against {exact_tests}");
 }
 

@@ -136,7 +136,6 @@ impl RawFrame {
         mut pieces: impl Iterator<Item = &'a [u8]>,
         mut pixels: Vec<u8>,
     ) -> Result<Self, WireError> {
-        let malformed = |message: String| WireError::Malformed { what: "raw frame", message };
         let first = pieces.next().unwrap_or_default();
         let Ok((head, rest)) = postcard::take_from_bytes::<RawFrameHead>(first) else {
             // The fields before the pixels are not all in the first piece: join them (rare).
@@ -156,7 +155,8 @@ impl RawFrame {
             pixels.extend_from_slice(&piece[..take]);
         }
         if pixels.len() != head.pixel_len {
-            return Err(malformed(format!("{} of {} pixel bytes", pixels.len(), head.pixel_len)));
+            let message = format!("{} of {} pixel bytes", pixels.len(), head.pixel_len);
+            return Err(WireError::Malformed { what: "raw frame", message });
         }
         Ok(Self {
             version: head.version,

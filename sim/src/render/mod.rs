@@ -79,7 +79,8 @@ pub struct Scratch {
 /// What a render did (for tests and benchmarks).
 #[derive(Debug, Default, Clone, Copy, PartialEq, Eq)]
 pub struct RenderStats {
-    /// Pixels traced against the person.
+    /// Pixels traced against every part their tile can hold (the adaptive passes test most
+    /// pixels against one part instead, counted only in `person_tests`).
     pub traced: usize,
     /// Pixels showing the person.
     pub person: usize,

@@ -196,7 +196,7 @@ impl Renderer {
     ) {
         let Scratch { seen_from_light, shadow_cells, hit, shade_by, .. } = scratch;
         seen_from_light.clear();
-        seen_from_light.extend(prims.iter().map(|p| super::seen::Seen::new(&p.shape, self.light)));
+        seen_from_light.extend(prims.iter().map(|p| Seen::new(&p.shape, self.light)));
         let any = self.shadows && self.shadow_grid(prims, seen_from_light, shadow_cells);
         let (w, h) = (view.width, view.height);
         let seen = &seen_from_light[..];
