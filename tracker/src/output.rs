@@ -77,6 +77,8 @@ pub struct PoseMessage {
     pub joints_m: std::collections::BTreeMap<&'static str, [f64; 3]>,
     /// Torso yaw, degrees.
     pub torso_yaw_deg: f64,
+    /// Forward lean of the neck and shoulders under the head, degrees (0 upright).
+    pub torso_lean_deg: f64,
     /// Body sizes used, mm.
     pub dims_mm: Dims,
     /// Which filters track.
@@ -203,6 +205,7 @@ impl Publisher {
             capture_time_us,
             joints_m,
             torso_yaw_deg: e.pose.torso_yaw_rad.to_degrees(),
+            torso_lean_deg: e.pose.torso_lean_rad.to_degrees(),
             dims_mm: Dims {
                 height: e.dims.height_mm,
                 upper_arm: e.dims.upper_arm_mm,

@@ -1,4 +1,4 @@
-//! The filters' state spaces: the root (head centre and torso yaw), one joint's swing (a
+//! The filters' state spaces: the root (head centre, torso yaw and lean), one joint's swing (a
 //! shoulder or an elbow, within its table 8 limits), and the whole upper-body pose.
 
 use glam::{DQuat, DVec3};
@@ -18,11 +18,22 @@ pub struct RootBounds {
     pub max: DVec3,
     /// Yaw range, radians.
     pub yaw: (f64, f64),
+    /// Forward lean range, radians; None keeps the torso upright (the thesis's model).
+    pub lean: Option<(f64, f64)>,
 }
+
+/// The lean a root may take when `[tracker] torso_lean` is on: upright to 60 degrees forward
+/// (the shipped mocap boxer leans up to 55).
+pub const LEAN_RANGE_RAD: (f64, f64) = (0.0, 1.05);
 
 impl Default for RootBounds {
     fn default() -> Self {
-        Self { min: DVec3::new(-1000.0, 1250.0, 400.0), max: DVec3::new(1000.0, 2050.0, 2200.0), yaw: (-1.2, 1.2) }
+        Self {
+            min: DVec3::new(-1000.0, 1250.0, 400.0),
+            max: DVec3::new(1000.0, 2050.0, 2200.0),
+            yaw: (-1.2, 1.2),
+            lean: None,
+        }
     }
 }
 
@@ -33,7 +44,15 @@ pub struct Root {
     pub head_mm: DVec3,
     /// Torso yaw, radians.
     pub yaw_rad: f64,
+    /// Forward lean of the neck and shoulders under the head, radians.
+    pub lean_rad: f64,
 }
+
+/// How a root moves in a frame: the head, the yaw and the lean.
+pub type RootMotion = (DVec3, f64, f64);
+
+/// Spread of the lean of a root drawn anywhere: most people stand nearly upright.
+const RANDOM_LEAN_SIGMA_RAD: f64 = 0.25;
 
 /// The root's space.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -49,24 +68,35 @@ fn gaussian3(rng: &mut Rng) -> DVec3 {
 impl RootSpace {
     fn clamp(&self, r: Root) -> Root {
         let b = &self.bounds;
-        Root { head_mm: r.head_mm.clamp(b.min, b.max), yaw_rad: r.yaw_rad.clamp(b.yaw.0, b.yaw.1) }
+        Root {
+            head_mm: r.head_mm.clamp(b.min, b.max),
+            yaw_rad: r.yaw_rad.clamp(b.yaw.0, b.yaw.1),
+            lean_rad: b.lean.map_or(0.0, |(lo, hi)| r.lean_rad.clamp(lo, hi)),
+        }
+    }
+
+    /// A normal draw of `sigma_rad` for the lean; nothing drawn (so the random stream is the
+    /// upright model's) when the lean is off.
+    fn lean_noise(&self, sigma_rad: f64, rng: &mut Rng) -> f64 {
+        if self.bounds.lean.is_some() { rng.normal() * sigma_rad } else { 0.0 }
     }
 }
 
 impl Space for RootSpace {
     type State = Root;
-    type Motion = (DVec3, f64);
+    type Motion = RootMotion;
 
     fn still(&self) -> Self::Motion {
-        (DVec3::ZERO, 0.0)
+        (DVec3::ZERO, 0.0, 0.0)
     }
 
     fn random(&self, rng: &mut Rng) -> Root {
         let b = &self.bounds;
-        Root {
+        self.clamp(Root {
             head_mm: DVec3::new(rng.range(b.min.x, b.max.x), rng.range(b.min.y, b.max.y), rng.range(b.min.z, b.max.z)),
             yaw_rad: rng.range(b.yaw.0, b.yaw.1),
-        }
+            lean_rad: self.lean_noise(RANDOM_LEAN_SIGMA_RAD, rng).abs(),
+        })
     }
 
     /// A head anywhere in the booth, the torso turned about as the estimate's: the explorers
@@ -76,13 +106,18 @@ impl Space for RootSpace {
     /// both arms off.
     fn explore(&self, estimate: &Root, rng: &mut Rng) -> Root {
         let head = self.random(rng).head_mm;
-        self.clamp(Root { head_mm: head, yaw_rad: estimate.yaw_rad + rng.normal() * 0.2 })
+        self.clamp(Root {
+            head_mm: head,
+            yaw_rad: estimate.yaw_rad + rng.normal() * 0.2,
+            lean_rad: estimate.lean_rad + self.lean_noise(0.1, rng),
+        })
     }
 
     fn near(&self, around: &Root, rng: &mut Rng) -> Root {
         self.clamp(Root {
             head_mm: around.head_mm + gaussian3(rng) * 80.0,
             yaw_rad: around.yaw_rad + rng.normal() * 0.2,
+            lean_rad: around.lean_rad + self.lean_noise(0.1, rng),
         })
     }
 
@@ -97,16 +132,18 @@ impl Space for RootSpace {
         let v = 1.0 + t.velocity_sigma * rng.normal();
         let head = s.head_mm + own.0 * v + gaussian3(rng) * t.position_diffusion_mm;
         let yaw = s.yaw_rad + own.1 * v + rng.normal() * t.yaw_diffusion_deg.to_radians();
-        self.clamp(Root { head_mm: head, yaw_rad: yaw })
+        let lean = s.lean_rad + own.2 * v + self.lean_noise(t.lean_diffusion_deg.to_radians(), rng);
+        self.clamp(Root { head_mm: head, yaw_rad: yaw, lean_rad: lean })
     }
 
     fn motion(&self, from: &Root, to: &Root) -> Self::Motion {
-        (to.head_mm - from.head_mm, to.yaw_rad - from.yaw_rad)
+        (to.head_mm - from.head_mm, to.yaw_rad - from.yaw_rad, to.lean_rad - from.lean_rad)
     }
 
     fn distance(&self, a: &Root, b: &Root) -> f64 {
-        // 100 mm of head position weighs as much as 0.35 rad (20 degrees) of yaw.
-        a.head_mm.distance(b.head_mm) + (a.yaw_rad - b.yaw_rad).abs() * 285.0
+        // 100 mm of head position weighs as much as 0.35 rad (20 degrees) of yaw, and as a
+        // lean of 0.5 rad (which moves the shoulders by about 100 mm).
+        a.head_mm.distance(b.head_mm) + (a.yaw_rad - b.yaw_rad).abs() * 285.0 + (a.lean_rad - b.lean_rad).abs() * 200.0
     }
 
     fn cluster_radius(&self) -> f64 {
@@ -114,16 +151,17 @@ impl Space for RootSpace {
     }
 
     fn mean(&self, states: &[Root], weights: &[f64], members: &[usize]) -> Root {
-        let (mut head, mut yaw, mut sum) = (DVec3::ZERO, 0.0, 0.0);
+        let (mut head, mut yaw, mut lean, mut sum) = (DVec3::ZERO, 0.0, 0.0, 0.0);
         for &i in members {
             head += states[i].head_mm * weights[i];
             yaw += states[i].yaw_rad * weights[i];
+            lean += states[i].lean_rad * weights[i];
             sum += weights[i];
         }
         if sum <= 0.0 {
             return states[members.first().copied().unwrap_or(0)];
         }
-        Root { head_mm: head / sum, yaw_rad: yaw / sum }
+        Root { head_mm: head / sum, yaw_rad: yaw / sum, lean_rad: lean / sum }
     }
 }
 
@@ -227,7 +265,7 @@ pub struct PoseSpace {
 /// The whole pose's motion.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PoseMotion {
-    root: (DVec3, f64),
+    root: RootMotion,
     joints: [DQuat; 4],
 }
 
@@ -250,13 +288,14 @@ fn pose_from(root: Root, j: [DQuat; 4]) -> UpperBodyPose {
     UpperBodyPose {
         head_mm: root.head_mm,
         torso_yaw_rad: root.yaw_rad,
+        torso_lean_rad: root.lean_rad,
         left: ArmPose { shoulder: j[0], elbow: j[2] },
         right: ArmPose { shoulder: j[1], elbow: j[3] },
     }
 }
 
 fn root_of(p: &UpperBodyPose) -> Root {
-    Root { head_mm: p.head_mm, yaw_rad: p.torso_yaw_rad }
+    Root { head_mm: p.head_mm, yaw_rad: p.torso_yaw_rad, lean_rad: p.torso_lean_rad }
 }
 
 impl Space for PoseSpace {
@@ -264,7 +303,7 @@ impl Space for PoseSpace {
     type Motion = PoseMotion;
 
     fn still(&self) -> PoseMotion {
-        PoseMotion { root: (DVec3::ZERO, 0.0), joints: [DQuat::IDENTITY; 4] }
+        PoseMotion { root: (DVec3::ZERO, 0.0, 0.0), joints: [DQuat::IDENTITY; 4] }
     }
 
     fn random(&self, rng: &mut Rng) -> UpperBodyPose {
@@ -288,7 +327,7 @@ impl Space for PoseSpace {
         t: &TransitionConfig,
         rng: &mut Rng,
     ) -> UpperBodyPose {
-        let root = self.root.propagate(&root_of(p), &own.root, &(DVec3::ZERO, 0.0), t, rng);
+        let root = self.root.propagate(&root_of(p), &own.root, &(DVec3::ZERO, 0.0, 0.0), t, rng);
         let s = self.joint_spaces();
         let j = joints_of(p);
         let yaw = DQuat::from_rotation_y(own.root.1);

@@ -15,7 +15,7 @@ use ww_model::wire::{PartCounts, ScoreMode, Scores, WireEllipsoid};
 use crate::filter::{Estimate, Filter, Regime};
 use crate::lengths::Lengths;
 use crate::likelihood::Pooled;
-use crate::spaces::{PoseSpace, Root, RootBounds, RootSpace, SwingSpace};
+use crate::spaces::{LEAN_RANGE_RAD, PoseSpace, Root, RootBounds, RootSpace, SwingSpace};
 
 /// One camera's answer to a round.
 #[derive(Debug, Clone, PartialEq)]
@@ -169,7 +169,8 @@ impl Tracker {
     ) -> Self {
         let p = &cfg.particles;
         let seed = cfg.seed;
-        let root_space = RootSpace { bounds: RootBounds::default() };
+        let bounds = RootBounds { lean: cfg.torso_lean.then_some(LEAN_RANGE_RAD), ..RootBounds::default() };
+        let root_space = RootSpace { bounds };
         let whole = (cfg.scheme == Scheme::Whole).then(|| {
             Filter::new(
                 PoseSpace { root: root_space, limits },
@@ -267,10 +268,11 @@ impl Tracker {
         // place the root locked on is left once the swarm finds a better one, and a far-off
         // explorer that scores well once does not move the whole body. Heads seen by fewer
         // than two cameras score nothing.
-        self.root.propagate(&(glam::DVec3::ZERO, 0.0), &TransitionConfig { explore_share: t.root_explore_share, ..*t });
+        self.root
+            .propagate(&(glam::DVec3::ZERO, 0.0, 0.0), &TransitionConfig { explore_share: t.root_explore_share, ..*t });
         self.ellipsoids.clear();
         for r in self.root.particles() {
-            let torso = TorsoFrame::new(&dims, r.head_mm, r.yaw_rad);
+            let torso = TorsoFrame::new(&dims, r.head_mm, r.yaw_rad, r.lean_rad);
             self.ellipsoids.push((&torso.head_part(&dims)).into());
             self.ellipsoids.push((&torso.shoulders_part(&dims)).into());
             self.ellipsoids.push((&torso.above_head_part(&dims)).into());
@@ -283,8 +285,8 @@ impl Tracker {
         let heads = self.root.particles().iter().map(|r| r.head_mm);
         out_of_view_scores_nothing(&self.views, heads, &mut self.scores);
         self.root.update(&self.scores, lik);
-        let Root { head_mm, yaw_rad } = self.root.estimate;
-        let torso = TorsoFrame::new(&dims, head_mm, yaw_rad);
+        let Root { head_mm, yaw_rad, lean_rad } = self.root.estimate;
+        let torso = TorsoFrame::new(&dims, head_mm, yaw_rad, lean_rad);
         let yaw_velocity = DQuat::from_rotation_y(self.root.velocity.1);
 
         // The arms by partitioned sampling: shoulder particle i and elbow particle i are one
@@ -361,6 +363,7 @@ impl Tracker {
         let pose = UpperBodyPose {
             head_mm,
             torso_yaw_rad: yaw_rad,
+            torso_lean_rad: lean_rad,
             left: ww_model::body::ArmPose { shoulder: self.shoulders[0].estimate, elbow: self.elbows[0].estimate },
             right: ww_model::body::ArmPose { shoulder: self.shoulders[1].estimate, elbow: self.elbows[1].estimate },
         };

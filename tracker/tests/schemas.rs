@@ -72,7 +72,13 @@ fn same_shape(path: &str, doc: &Value, real: &Value) -> Result<(), String> {
 fn estimate() -> FrameEstimate {
     let dims = BodyDims::from_height(1750.0, &Proportions::default());
     let arm = ArmPose { shoulder: DQuat::from_rotation_z(0.3), elbow: DQuat::from_rotation_y(0.5) };
-    let pose = UpperBodyPose { head_mm: DVec3::new(10.0, 1640.0, 30.0), torso_yaw_rad: 0.05, left: arm, right: arm };
+    let pose = UpperBodyPose {
+        head_mm: DVec3::new(10.0, 1640.0, 30.0),
+        torso_yaw_rad: 0.05,
+        torso_lean_rad: 0.07,
+        left: arm,
+        right: arm,
+    };
     FrameEstimate {
         frame: 412,
         joints: forward(&dims, &pose).joints,

@@ -15,22 +15,29 @@ pub struct TorsoFrame {
     pub head_mm: DVec3,
     /// Neck joint (base of the neck), world mm.
     pub neck_mm: DVec3,
-    /// Torso -> world rotation (yaw only).
+    /// Torso -> world rotation (yaw only): the frame the arms' swings are measured in.
     pub rotation: DQuat,
+    /// The yaw and the forward lean: the frame the neck and the shoulder line hang in.
+    pub lean_rotation: DQuat,
 }
 
 impl TorsoFrame {
-    /// Eq. 19: the neck joint hangs below the head centre; the torso turns by `yaw_rad`.
-    pub fn new(dims: &BodyDims, head_mm: DVec3, yaw_rad: f64) -> Self {
+    /// Eq. 19: the neck joint hangs below the head centre; the torso turns by `yaw_rad`. A
+    /// forward lean (`lean_rad` > 0) tips the neck and the shoulder line back under a head held
+    /// forward, as a boxer's guard does (the thesis's model is upright: 0).
+    pub fn new(dims: &BodyDims, head_mm: DVec3, yaw_rad: f64, lean_rad: f64) -> Self {
         let rotation = DQuat::from_rotation_y(yaw_rad);
-        Self { head_mm, neck_mm: head_mm - DVec3::new(0.0, dims.neck_drop_mm, 0.0), rotation }
+        // The torso frame faces -z, so a rotation by -lean about x moves what hangs below back (+z).
+        let lean_rotation = rotation * DQuat::from_rotation_x(-lean_rad);
+        let neck_mm = head_mm - lean_rotation * DVec3::new(0.0, dims.neck_drop_mm, 0.0);
+        Self { head_mm, neck_mm, rotation, lean_rotation }
     }
 
     /// Eq. 20: a shoulder joint, offset from the neck joint in the torso frame.
     pub fn shoulder_mm(&self, dims: &BodyDims, side: Side) -> DVec3 {
         let offset =
             side.rest_direction() * (0.5 * dims.shoulder_width_mm) - DVec3::new(0.0, dims.shoulder_drop_mm, 0.0);
-        self.neck_mm + self.rotation * offset
+        self.neck_mm + self.lean_rotation * offset
     }
 
     /// Eq. 21: the head ellipsoid, centred on the head centre.
@@ -52,13 +59,13 @@ impl TorsoFrame {
     /// The flat ellipsoid across both shoulders, centred on the shoulder line.
     pub fn shoulders_part(&self, dims: &BodyDims) -> Ellipsoid {
         Ellipsoid {
-            centre_mm: self.neck_mm - self.rotation * DVec3::new(0.0, dims.shoulder_drop_mm, 0.0),
+            centre_mm: self.neck_mm - self.lean_rotation * DVec3::new(0.0, dims.shoulder_drop_mm, 0.0),
             semi_axes_mm: DVec3::new(
                 0.5 * (dims.shoulder_width_mm + dims.upper_arm_width_mm),
                 0.5 * dims.shoulders_height_mm,
                 0.5 * dims.shoulders_depth_mm,
             ),
-            rotation: self.rotation,
+            rotation: self.lean_rotation,
         }
     }
 }
@@ -264,7 +271,7 @@ pub struct BodyGeometry {
 
 /// Forward kinematics of the whole chain.
 pub fn forward(dims: &BodyDims, pose: &UpperBodyPose) -> BodyGeometry {
-    let torso = TorsoFrame::new(dims, pose.head_mm, pose.torso_yaw_rad);
+    let torso = TorsoFrame::new(dims, pose.head_mm, pose.torso_yaw_rad, pose.torso_lean_rad);
     let arm = |side: Side| {
         let a = pose.arm(side);
         let upper = upper_arm(&torso, dims, side, a.shoulder);

@@ -23,11 +23,14 @@ impl UpperBodyPose {
         let across = joints.right_shoulder - joints.left_shoulder;
         let torso_yaw_rad = (-across.z).atan2(across.x);
         let to_torso = glam::DQuat::from_rotation_y(torso_yaw_rad).inverse();
+        // The lean from where the shoulder line hangs under the head (behind it: leaning forward).
+        let below = to_torso * (0.5 * (joints.left_shoulder + joints.right_shoulder) - joints.head);
+        let torso_lean_rad = below.z.atan2(-below.y);
         let arm = |side: Side| {
             let (s, e, p) = joints.arm(side);
             ArmPose::from_directions(side, to_torso * (e - s), to_torso * (p - e))
         };
-        Self { head_mm: joints.head, torso_yaw_rad, left: arm(Side::Left), right: arm(Side::Right) }
+        Self { head_mm: joints.head, torso_yaw_rad, torso_lean_rad, left: arm(Side::Left), right: arm(Side::Right) }
     }
 }
 
@@ -55,6 +58,7 @@ mod tests {
         UpperBodyPose {
             head_mm: DVec3::new(rng.range(-300.0, 300.0), rng.range(1500.0, 1800.0), rng.range(800.0, 1200.0)),
             torso_yaw_rad: rng.range(-0.8, 0.8),
+            torso_lean_rad: rng.range(-0.3, 0.8),
             left: arm(rng, Side::Left),
             right: arm(rng, Side::Right),
         }
@@ -160,6 +164,31 @@ mod tests {
         // Quarter turn about +y: the right shoulder moves from +x to -z.
         let across = (j.right_shoulder - j.left_shoulder).normalize();
         assert!((across - DVec3::NEG_Z).length() < 1e-9, "{across}");
+    }
+
+    #[test]
+    fn a_forward_lean_puts_the_shoulders_behind_the_head_and_keeps_the_arms_frame() {
+        let d = dims();
+        let head = DVec3::new(0.0, 1640.0, 1000.0);
+        let upright = forward(&d, &UpperBodyPose::standing(head)).joints;
+        let mut pose = UpperBodyPose::standing(head);
+        pose.torso_lean_rad = 20f64.to_radians();
+        let leaning = forward(&d, &pose).joints;
+        // Facing -z: behind is +z, by (neck drop + shoulder drop) * sin(lean).
+        let drop = d.neck_drop_mm + d.shoulder_drop_mm;
+        let mid = 0.5 * (leaning.left_shoulder + leaning.right_shoulder);
+        assert!((mid.z - head.z - drop * 20f64.to_radians().sin()).abs() < 1e-9, "{mid}");
+        assert!((mid.y - (head.y - drop * 20f64.to_radians().cos())).abs() < 1e-9, "{mid}");
+        // The shoulder line stays level and as wide; the hanging arms still hang straight down.
+        assert!(
+            (leaning.right_shoulder - leaning.left_shoulder - (upright.right_shoulder - upright.left_shoulder))
+                .length()
+                < 1e-9
+        );
+        let arm = (leaning.left_elbow - leaning.left_shoulder).normalize();
+        let upright_arm = (upright.left_elbow - upright.left_shoulder).normalize();
+        assert!((arm - upright_arm).length() < 1e-9, "{arm} {upright_arm}");
+        assert!((UpperBodyPose::from_joints(&leaning).torso_lean_rad - pose.torso_lean_rad).abs() < 1e-9);
     }
 
     #[test]

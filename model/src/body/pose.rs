@@ -95,6 +95,10 @@ pub struct UpperBodyPose {
     pub head_mm: DVec3,
     /// Torso rotation about world y; 0 faces the screen (-z).
     pub torso_yaw_rad: f64,
+    /// Forward lean of the neck and shoulders under the head, radians (0 upright; see
+    /// [`super::TorsoFrame::new`]).
+    #[serde(default)]
+    pub torso_lean_rad: f64,
     /// Left arm.
     pub left: ArmPose,
     /// Right arm.
@@ -104,7 +108,13 @@ pub struct UpperBodyPose {
 impl UpperBodyPose {
     /// Standing with the head at `head_mm`, facing the screen, arms hanging.
     pub fn standing(head_mm: DVec3) -> Self {
-        Self { head_mm, torso_yaw_rad: 0.0, left: ArmPose::hanging(Side::Left), right: ArmPose::hanging(Side::Right) }
+        Self {
+            head_mm,
+            torso_yaw_rad: 0.0,
+            torso_lean_rad: 0.0,
+            left: ArmPose::hanging(Side::Left),
+            right: ArmPose::hanging(Side::Right),
+        }
     }
 
     /// One arm.

@@ -185,6 +185,9 @@ pub struct TransitionConfig {
     pub position_diffusion_mm: f64,
     /// Diffusion of the torso yaw per frame, degrees.
     pub yaw_diffusion_deg: f64,
+    /// Diffusion of the torso's forward lean per frame, degrees.
+    #[serde(default = "default_lean_diffusion")]
+    pub lean_diffusion_deg: f64,
     /// Share of each arm filter's (and the whole-body filter's) particles drawn anywhere in the
     /// allowed set every frame instead of from the transition, so a better-scoring place
     /// elsewhere is found even while the filter tracks a wrong one (0 is the thesis's filter;
@@ -201,6 +204,9 @@ pub struct TransitionConfig {
     pub root_explore_share: f64,
 }
 
+fn default_lean_diffusion() -> f64 {
+    2.0
+}
 fn default_explore() -> f64 {
     0.1
 }
@@ -216,6 +222,7 @@ impl Default for TransitionConfig {
             swing_diffusion_deg: 4.0,
             position_diffusion_mm: 12.0,
             yaw_diffusion_deg: 2.0,
+            lean_diffusion_deg: default_lean_diffusion(),
             explore_share: default_explore(),
             root_explore_share: default_root_explore(),
         }
@@ -250,6 +257,11 @@ pub struct TrackerConfig {
     /// Estimate the user's segment lengths online once tracking is stable.
     #[serde(default = "yes")]
     pub estimate_lengths: bool,
+    /// Track the torso's forward lean (the neck and shoulders behind a head held forward) as
+    /// part of the root; off, the root is the thesis's upright torso (docs/tracker.md, "Torso
+    /// lean").
+    #[serde(default)]
+    pub torso_lean: bool,
     /// One Euro smoothing of the published points: minimum cutoff, Hz.
     #[serde(default = "default_min_cutoff")]
     pub smoothing_min_cutoff_hz: f64,
@@ -288,6 +300,7 @@ impl Default for TrackerConfig {
             likelihood: LikelihoodConfig::default(),
             transition: TransitionConfig::default(),
             estimate_lengths: true,
+            torso_lean: false,
             smoothing_min_cutoff_hz: default_min_cutoff(),
             smoothing_beta: default_beta(),
         }
