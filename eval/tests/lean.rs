@@ -6,15 +6,12 @@ use std::path::Path;
 
 use glam::DVec3;
 use ww_eval::run::{EvalOptions, evaluate};
+use ww_model::body::torso_yaw_and_lean;
 use ww_model::config::Booth;
 
-/// Forward lean of the shoulder line's midpoint under the head, degrees (facing -z at yaw 0).
+/// Forward lean of the shoulder line's midpoint under the head, degrees.
 fn lean_deg(head: [f64; 3], left: [f64; 3], right: [f64; 3]) -> f64 {
-    let (head, left, right) = (DVec3::from(head), DVec3::from(left), DVec3::from(right));
-    let across = (right - left).with_y(0.0).normalize();
-    let back = DVec3::new(-across.z, 0.0, across.x);
-    let below = 0.5 * (left + right) - head;
-    below.dot(back).atan2(-below.y).to_degrees()
+    torso_yaw_and_lean(head.into(), left.into(), right.into())[1].to_degrees()
 }
 
 fn median(mut v: Vec<f64>) -> f64 {

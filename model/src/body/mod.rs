@@ -20,18 +20,26 @@ impl UpperBodyPose {
     /// the shoulder line, swings from the bone directions. Bone lengths come from the model, so
     /// only directions are taken from `joints`.
     pub fn from_joints(joints: &Joints) -> Self {
-        let across = joints.right_shoulder - joints.left_shoulder;
-        let torso_yaw_rad = (-across.z).atan2(across.x);
+        let [torso_yaw_rad, torso_lean_rad] =
+            torso_yaw_and_lean(joints.head, joints.left_shoulder, joints.right_shoulder);
         let to_torso = glam::DQuat::from_rotation_y(torso_yaw_rad).inverse();
-        // The lean from where the shoulder line hangs under the head (behind it: leaning forward).
-        let below = to_torso * (0.5 * (joints.left_shoulder + joints.right_shoulder) - joints.head);
-        let torso_lean_rad = below.z.atan2(-below.y);
         let arm = |side: Side| {
             let (s, e, p) = joints.arm(side);
             ArmPose::from_directions(side, to_torso * (e - s), to_torso * (p - e))
         };
         Self { head_mm: joints.head, torso_yaw_rad, torso_lean_rad, left: arm(Side::Left), right: arm(Side::Right) }
     }
+}
+
+/// The torso's yaw (from the shoulder line) and forward lean (from where the shoulder line's
+/// midpoint hangs under the head: behind it, leaning forward), radians, as the model defines
+/// them (`TorsoFrame::new`).
+pub fn torso_yaw_and_lean(head_mm: DVec3, left_shoulder_mm: DVec3, right_shoulder_mm: DVec3) -> [f64; 2] {
+    let across = right_shoulder_mm - left_shoulder_mm;
+    let yaw_rad = (-across.z).atan2(across.x);
+    let below =
+        glam::DQuat::from_rotation_y(yaw_rad).inverse() * (0.5 * (left_shoulder_mm + right_shoulder_mm) - head_mm);
+    [yaw_rad, below.z.atan2(-below.y)]
 }
 
 /// The angle between two body-part vectors, radians (the thesis's angle error, 5.1.1.1).
