@@ -62,6 +62,9 @@ pub enum BenchError {
     Plugin(#[from] PluginError),
 }
 
+/// Passes over each frame's arm hypotheses the fast scorer is timed over.
+const ARM_PASSES: usize = 20;
+
 /// Runs the benchmark on `frames` frames of `scenario` in camera `camera` with `particles`
 /// particles of six parts each.
 pub fn scoring(
@@ -150,13 +153,17 @@ pub fn scoring(
         }
         // A round of arm hypotheses, all by the fast scorer, then all by the reference (apart,
         // so neither evicts the other's data between hypotheses).
+        // The fast round is timed over several passes: one takes only a few milliseconds.
         let mut fast_arm = Vec::with_capacity(arm_hypotheses.len());
         let t = Instant::now();
-        for arm in &arm_hypotheses {
-            let body = arm_scorer.score_particle(&maps, arm, true, &mut fast_counts[..4]);
-            fast_arm.push((fast_counts, body));
+        for _ in 0..ARM_PASSES {
+            fast_arm.clear();
+            for arm in &arm_hypotheses {
+                let body = arm_scorer.score_particle(&maps, arm, true, &mut fast_counts[..4]);
+                fast_arm.push((fast_counts, body));
+            }
         }
-        arm_fast_s += t.elapsed().as_secs_f64();
+        arm_fast_s += t.elapsed().as_secs_f64() / ARM_PASSES as f64;
         let t = Instant::now();
         for (arm, (fast, fast_body)) in arm_hypotheses.iter().zip(&fast_arm) {
             let body = reference::score_particle(&arm_scorer, &maps, arm, true, &mut ref_counts[..4]);

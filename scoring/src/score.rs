@@ -70,6 +70,7 @@ pub struct Scorer {
     shared: SharedParts,
     runs: Vec<(i32, i32)>,
     scratch: Vec<(i32, i32)>,
+    nearer: Vec<usize>,
 }
 
 /// `a \ b` for inclusive integer intervals, pushed into `out` (up to two pieces).
@@ -93,7 +94,21 @@ pub(crate) fn subtract(a: (i32, i32), b: Option<(i32, i32)>, out: &mut Vec<(i32,
 
 /// Sorts and merges overlapping or touching intervals in place.
 pub(crate) fn merge(runs: &mut Vec<(i32, i32)>) {
-    runs.sort_unstable();
+    if runs.len() < 2 {
+        return;
+    }
+    // A row holds a few runs: an insertion sort inline beats the library sort's call.
+    if runs.len() <= 8 {
+        for i in 1..runs.len() {
+            let mut j = i;
+            while j > 0 && runs[j] < runs[j - 1] {
+                runs.swap(j, j - 1);
+                j -= 1;
+            }
+        }
+    } else {
+        runs.sort_unstable();
+    }
     let mut w = 0;
     for r in 0..runs.len() {
         if w > 0 && runs[r].0 <= runs[w - 1].1 + 1 {
@@ -118,6 +133,7 @@ impl Scorer {
             shared: SharedParts::default(),
             runs: Vec::new(),
             scratch: Vec::new(),
+            nearer: Vec::new(),
         }
     }
 
@@ -186,15 +202,7 @@ impl Scorer {
             p.height = h;
             if let Some(conic) = conic {
                 p.depth = depth;
-                let mut first_row = None;
-                for span in conic.row_spans_fast(h as u32) {
-                    let top = *first_row.get_or_insert(span.row);
-                    while p.spans.len() < (span.row - top) as usize {
-                        p.spans.push((1, 0));
-                    }
-                    p.spans.push((span.first_col, span.last_col));
-                }
-                p.top = first_row.unwrap_or(0);
+                p.top = conic.row_spans_into(h as u32, &mut p.spans);
             }
         }
         // With occlusion, shared leading parts (an arm hypothesis's head and shoulders) are
@@ -210,22 +218,22 @@ impl Scorer {
             if !counts.projected {
                 continue;
             }
+            // The parts nearer than this one (by centre depth), once for all its rows.
+            self.nearer.clear();
+            if occlusion {
+                let depth = part.depth;
+                self.nearer.extend((0..self.parts.len()).filter(|&j| j != i && self.parts[j].depth < depth));
+            }
+            if self.nearer.len() <= Runs::MAX_COVERS {
+                add_boundary(&self.parts, i, &self.nearer, maps, counts);
+                continue;
+            }
+            // More occluders than the small runs hold (only a request with many parts).
             for y in part.rows() {
-                let Some((a, b)) = part.at(y) else { continue };
-                if occlusion {
-                    counts.boundary_occluded +=
-                        occluded_runs(&self.parts, i, y, self.parts.len(), w, &mut self.runs, &mut self.scratch);
-                    for &(r0, r1) in &self.runs {
-                        add_run(maps, y, r0, r1, w, counts);
-                    }
-                    continue;
-                }
-                let (l, r) = boundary_ends((a, b), part.at(y - 1), part.at(y + 1));
-                if r <= l + 1 {
-                    add_run(maps, y, a, b, w, counts);
-                } else {
-                    add_run(maps, y, a, l, w, counts);
-                    add_run(maps, y, r, b, w, counts);
+                counts.boundary_occluded +=
+                    occluded_runs(&self.parts, i, y, self.parts.len(), w, &mut self.runs, &mut self.scratch);
+                for &(r0, r1) in &self.runs {
+                    add_run(maps, y, r0, r1, w, counts);
                 }
             }
         }
@@ -261,15 +269,39 @@ pub(crate) fn live_rows(parts: &[PartSpans], height: i32) -> std::ops::Range<i32
 /// The union of `parts` on image row `y`, clipped to the image, as sorted disjoint runs.
 pub(crate) fn row_union(parts: &[PartSpans], y: i32, width: i32, runs: &mut Vec<(i32, i32)>) {
     runs.clear();
+    // One or two runs (an arm's two parts) stay in registers: pushed and read back, their
+    // narrow stores stall the wide loads of the general merge.
+    let (mut first, mut second) = (None, None);
     for p in parts {
-        if let Some((a, b)) = p.at(y) {
-            let (a, b) = (a.max(0), b.min(width - 1));
-            if a <= b {
-                runs.push((a, b));
-            }
+        let Some((a, b)) = p.at(y) else { continue };
+        let (a, b) = (a.max(0), b.min(width - 1));
+        if a > b {
+            continue;
+        }
+        if first.is_none() {
+            first = Some((a, b));
+        } else if second.is_none() {
+            second = Some((a, b));
+        } else {
+            runs.push((a, b));
         }
     }
-    merge(runs);
+    match (first, second) {
+        (None, _) => {}
+        (Some(first), None) => runs.push(first),
+        (Some(first), Some(second)) if runs.is_empty() => {
+            let (first, second) = if second < first { (second, first) } else { (first, second) };
+            if second.0 <= first.1 + 1 {
+                runs.push((first.0, first.1.max(second.1)));
+            } else {
+                runs.extend([first, second]);
+            }
+        }
+        (Some(first), Some(second)) => {
+            runs.extend([first, second]);
+            merge(runs);
+        }
+    }
 }
 
 /// Adds the pixels and feature pixels of disjoint in-image `runs` of row `y` to `body`.
@@ -313,6 +345,128 @@ pub(crate) fn occluded_runs(
         }
     }
     all - clipped_len(runs, w)
+}
+
+/// A row's runs on the stack: a part's boundary (at most two runs) or a cached row, less up to
+/// [`Self::MAX_COVERS`] nearer parts' spans, each of which splits at most one run in two.
+/// Changed in place only: a copy of the whole array is a store-forwarding stall.
+#[derive(Debug)]
+pub(crate) struct Runs {
+    len: usize,
+    runs: [(i32, i32); Runs::CAPACITY],
+}
+
+impl Runs {
+    /// Covers a part's boundary on one row can take.
+    pub(crate) const MAX_COVERS: usize = 6;
+    const CAPACITY: usize = 2 + Self::MAX_COVERS;
+
+    pub(crate) const fn new() -> Self {
+        Self { len: 0, runs: [(0, 0); Self::CAPACITY] }
+    }
+
+    /// The boundary of span `(a, b)` between the spans above and below (see [`boundary_ends`]).
+    #[inline]
+    fn set_boundary(&mut self, (a, b): (i32, i32), above: Option<(i32, i32)>, below: Option<(i32, i32)>) {
+        let (l, r) = boundary_ends((a, b), above, below);
+        if r <= l + 1 {
+            self.runs[0] = (a, b);
+            self.len = 1;
+        } else {
+            self.runs[0] = (a, l);
+            self.runs[1] = (r, b);
+            self.len = 2;
+        }
+    }
+
+    /// Sets the runs to `runs` when `covers` more subtractions cannot overflow them (false: not).
+    #[inline]
+    pub(crate) fn set(&mut self, runs: &[(i32, i32)], covers: usize) -> bool {
+        if runs.len() + covers > Self::CAPACITY {
+            return false;
+        }
+        // Element by element: a few runs, and no call to memcpy.
+        for (o, &r) in self.runs.iter_mut().zip(runs) {
+            *o = r;
+        }
+        self.len = runs.len();
+        true
+    }
+
+    pub(crate) fn as_slice(&self) -> &[(i32, i32)] {
+        &self.runs[..self.len]
+    }
+
+    /// Whether `(c0, c1)` overlaps any run.
+    #[inline]
+    pub(crate) fn touches(&self, (c0, c1): (i32, i32)) -> bool {
+        self.as_slice().iter().any(|&(a, b)| c1 >= a && c0 <= b)
+    }
+
+    /// Takes `(c0, c1)` out of the runs, in place (a split adds one run; see [`Self::set`]).
+    #[inline]
+    pub(crate) fn subtract(&mut self, (c0, c1): (i32, i32)) {
+        let mut i = 0;
+        while i < self.len {
+            let (a, b) = self.runs[i];
+            if c1 < a || c0 > b {
+                i += 1;
+                continue;
+            }
+            match (a < c0, c1 < b) {
+                (true, true) => {
+                    for j in (i + 1..self.len).rev() {
+                        self.runs[j + 1] = self.runs[j];
+                    }
+                    self.runs[i] = (a, c0 - 1);
+                    self.runs[i + 1] = (c1 + 1, b);
+                    self.len += 1;
+                    i += 2;
+                }
+                (true, false) => {
+                    self.runs[i] = (a, c0 - 1);
+                    i += 1;
+                }
+                (false, true) => {
+                    self.runs[i] = (c1 + 1, b);
+                    i += 1;
+                }
+                (false, false) => {
+                    for j in i + 1..self.len {
+                        self.runs[j - 1] = self.runs[j];
+                    }
+                    self.len -= 1;
+                }
+            }
+        }
+    }
+}
+
+/// Counts the boundary of `parts[i]` on its rows into `counts`, less (and counted as occluded)
+/// the pixels inside the parts `nearer` (at most [`Runs::MAX_COVERS`]): the same pixels as
+/// [`occluded_runs`], without its vectors.
+fn add_boundary(parts: &[PartSpans], i: usize, nearer: &[usize], maps: &FeatureMaps, counts: &mut PartCounts) {
+    debug_assert!(nearer.len() <= Runs::MAX_COVERS);
+    let w = maps.width() as i32;
+    let part = &parts[i];
+    let mut runs = Runs::new();
+    for y in part.rows() {
+        let Some(span) = part.at(y) else { continue };
+        runs.set_boundary(span, part.at(y - 1), part.at(y + 1));
+        let mut unoccluded = None;
+        for &j in nearer {
+            if let Some(cover) = parts[j].at(y).filter(|&c| runs.touches(c)) {
+                unoccluded.get_or_insert_with(|| clipped_len(runs.as_slice(), w));
+                runs.subtract(cover);
+            }
+        }
+        if let Some(all) = unoccluded {
+            counts.boundary_occluded += all - clipped_len(runs.as_slice(), w);
+        }
+        for &(r0, r1) in runs.as_slice() {
+            add_run(maps, y, r0, r1, w, counts);
+        }
+    }
 }
 
 /// Pixels of disjoint runs inside columns `0..w`.

@@ -8,7 +8,37 @@ use ww_model::quadric::Ellipsoid;
 use ww_model::wire::{BodyCounts, PartCounts};
 
 use crate::maps::FeatureMaps;
-use crate::score::{PartSpans, add_run, add_union, live_rows, merge, occluded_runs, row_union, subtract_from_all};
+use crate::score::{PartSpans, Runs, add_run, add_union, live_rows, occluded_runs, row_union, subtract_from_all};
+
+/// The boundary counts of disjoint runs on row `y`.
+fn run_counts(maps: &FeatureMaps, y: i32, runs: &[(i32, i32)], w: i32) -> PartCounts {
+    let mut counts = PartCounts::default();
+    for &(r0, r1) in runs {
+        add_run(maps, y, r0, r1, w, &mut counts);
+    }
+    counts
+}
+
+/// Adds to `body` the pixels of `run` (in the image) outside the sorted disjoint runs `cached`.
+fn add_outside(maps: &FeatureMaps, y: i32, (a, b): (i32, i32), cached: &[(i32, i32)], body: &mut BodyCounts) {
+    let mut from = a;
+    for &(c0, c1) in cached {
+        if c1 < from {
+            continue;
+        }
+        if c0 > b {
+            break;
+        }
+        if c0 > from {
+            add_union(maps, y, &[(from, c0 - 1)], body);
+        }
+        from = c1 + 1;
+        if from > b {
+            return;
+        }
+    }
+    add_union(maps, y, &[(from, b)], body);
+}
 
 /// Runs row by row: row `first + r` holds `runs[offsets[r]..offsets[r + 1]]`.
 #[derive(Debug, Default, Clone)]
@@ -50,9 +80,10 @@ pub(crate) struct SharedParts {
     counts: Vec<PartCounts>,
     /// Each shared part's boundary runs, less the nearer shared parts.
     boundaries: Vec<Rows>,
-    /// The shared parts' union, its counts per row and in all.
+    /// Their counts row by row (the boundary fields only).
+    boundary_rows: Vec<Vec<PartCounts>>,
+    /// The shared parts' union, and its counts.
     union: Rows,
-    union_rows: Vec<BodyCounts>,
     union_total: BodyCounts,
 }
 
@@ -101,30 +132,33 @@ impl SharedParts {
         self.generation = maps.generation();
         self.counts.clear();
         self.boundaries.resize_with(shared.len(), Rows::default);
+        self.boundary_rows.resize_with(shared.len(), Vec::new);
         for (i, p) in shared.iter().enumerate() {
             let mut counts = p.inside(maps);
             let rows = p.rows();
             let b = &mut self.boundaries[i];
+            let row_counts = &mut self.boundary_rows[i];
             b.start(rows.start);
+            row_counts.clear();
             for y in rows {
                 counts.boundary_occluded += occluded_runs(shared, i, y, shared.len(), w, runs, scratch);
-                for &(r0, r1) in runs.iter() {
-                    add_run(maps, y, r0, r1, w, &mut counts);
-                }
+                let row = run_counts(maps, y, runs, w);
+                counts.boundary += row.boundary;
+                counts.boundary_matched += row.boundary_matched;
+                counts.boundary_dist_sum += row.boundary_dist_sum;
+                row_counts.push(row);
                 b.push_row(runs);
             }
             self.counts.push(counts);
         }
         let rows = live_rows(shared, h);
         self.union.start(rows.start);
-        self.union_rows.clear();
         self.union_total = BodyCounts::default();
         for y in rows {
             row_union(shared, y, w, runs);
             let mut row = BodyCounts::default();
             add_union(maps, y, runs, &mut row);
             self.union.push_row(runs);
-            self.union_rows.push(row);
             self.union_total.union_inside += row.union_inside;
             self.union_total.union_feature += row.union_feature;
         }
@@ -142,36 +176,46 @@ impl SharedParts {
     ) {
         let w = maps.width() as i32;
         let k = self.key.len();
+        let mut small = Runs::new();
         for (i, counts) in out.iter_mut().enumerate().take(k) {
             let depth = parts[i].depth;
             let nearer = || parts[k..].iter().filter(move |p| p.projected() && p.depth < depth);
+            let (mut covers, mut top, mut bottom) = (0, i32::MAX, i32::MIN);
+            for p in nearer() {
+                covers += 1;
+                top = top.min(p.rows().start);
+                bottom = bottom.max(p.rows().end);
+            }
             let own = parts[i].rows();
-            let top = nearer().map(|p| p.rows().start).min().unwrap_or(0).max(own.start);
-            let bottom = nearer().map(|p| p.rows().end).max().unwrap_or(0).min(own.end);
+            let (top, bottom) = (top.max(own.start), bottom.min(own.end));
             for y in top..bottom {
                 let cached = self.boundaries[i].at(y);
                 if cached.is_empty() {
                     continue;
                 }
-                runs.clear();
-                runs.extend_from_slice(cached);
-                let mut covered = false;
-                for p in nearer() {
-                    if let Some(cover) = p.at(y) {
-                        subtract_from_all(runs, cover, scratch);
-                        covered = true;
+                let before = self.boundary_rows[i][(y - self.boundaries[i].first) as usize];
+                let after = if small.set(cached, covers) {
+                    let mut covered = false;
+                    for p in nearer() {
+                        if let Some(cover) = p.at(y).filter(|&c| small.touches(c)) {
+                            small.subtract(cover);
+                            covered = true;
+                        }
                     }
-                }
-                if !covered {
-                    continue;
-                }
-                let (mut before, mut after) = (PartCounts::default(), PartCounts::default());
-                for &(r0, r1) in cached {
-                    add_run(maps, y, r0, r1, w, &mut before);
-                }
-                for &(r0, r1) in runs.iter() {
-                    add_run(maps, y, r0, r1, w, &mut after);
-                }
+                    if !covered {
+                        continue;
+                    }
+                    run_counts(maps, y, small.as_slice(), w)
+                } else {
+                    runs.clear();
+                    runs.extend_from_slice(cached);
+                    for p in nearer() {
+                        if let Some(cover) = p.at(y) {
+                            subtract_from_all(runs, cover, scratch);
+                        }
+                    }
+                    run_counts(maps, y, runs, w)
+                };
                 counts.boundary -= before.boundary - after.boundary;
                 counts.boundary_occluded += before.boundary - after.boundary;
                 counts.boundary_matched -= before.boundary_matched - after.boundary_matched;
@@ -180,25 +224,18 @@ impl SharedParts {
         }
     }
 
-    /// The union of every part of `parts`: the shared union, with the rows the other parts
-    /// reach counted again.
+    /// The union of every part of `parts`: the shared union, with what the other parts add
+    /// outside it on the rows they reach.
     pub(crate) fn union_with(&self, parts: &[PartSpans], maps: &FeatureMaps, runs: &mut Vec<(i32, i32)>) -> BodyCounts {
         let (w, h) = (maps.width() as i32, maps.height() as i32);
         let others = &parts[self.key.len()..];
         let mut body = self.union_total;
         for y in live_rows(others, h) {
             row_union(others, y, w, runs);
-            if runs.is_empty() {
-                continue;
-            }
             let cached = self.union.at(y);
-            if let Some(row) = (!cached.is_empty()).then(|| self.union_rows[(y - self.union.first) as usize]) {
-                runs.extend_from_slice(cached);
-                merge(runs);
-                body.union_inside -= row.union_inside;
-                body.union_feature -= row.union_feature;
+            for &run in runs.iter() {
+                add_outside(maps, y, run, cached, &mut body);
             }
-            add_union(maps, y, runs, &mut body);
         }
         body
     }

@@ -211,3 +211,36 @@ fn parts_repeated_across_particles_and_frames_score_as_if_new() {
         }
     }
 }
+
+#[test]
+fn many_overlapping_parts_take_the_general_path_and_agree() {
+    // More nearer parts than a row's small runs take (whole particles of 12 parts, and arm
+    // particles sharing 9): the scorer falls back to its general vectors, with the same counts.
+    let mut rng = Rng::new(21);
+    for view in views() {
+        let (w, h) = (view.width_px as usize, view.height_px as usize);
+        let mut maps = FeatureMaps::new(12, 2.0);
+        maps.build(&feature_image(&mut rng, w, h), w);
+        let mut scorer = Scorer::new(&view);
+        let centre = DVec3::new(0.0, 1300.0, 1000.0);
+        let around = |rng: &mut Rng, spread: f64| Ellipsoid {
+            centre_mm: centre + DVec3::new(rng.normal(), rng.normal(), rng.normal()) * spread,
+            ..random_part(rng)
+        };
+        let shared: Vec<Ellipsoid> = (0..9).map(|_| around(&mut rng, 60.0)).collect();
+        let mut occluded = 0;
+        for k in 0..20 {
+            let mut parts = if k % 2 == 0 { Vec::new() } else { shared.clone() };
+            while parts.len() < 12 {
+                parts.push(around(&mut rng, 60.0));
+            }
+            let (mut fast, mut slow) = ([PartCounts::default(); 12], [PartCounts::default(); 12]);
+            let fast_body = scorer.score_particle(&maps, &parts, true, &mut fast);
+            let slow_body = reference::score_particle(&scorer, &maps, &parts, true, &mut slow);
+            assert_eq!(fast, slow, "{} particle {k}", view.name);
+            assert_eq!(fast_body, slow_body, "{} particle {k}", view.name);
+            occluded += fast.iter().map(|f| f.boundary_occluded).sum::<u32>();
+        }
+        assert!(occluded > 500, "{}: the parts must occlude each other ({occluded})", view.name);
+    }
+}

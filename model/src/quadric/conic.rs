@@ -160,6 +160,66 @@ impl Conic {
         (lo..hi).filter_map(move |row| self.row_span_fast(row))
     }
 
+    /// The spans of [`Self::row_spans`] (the same pixels) as `(first_col, last_col)` into `out`
+    /// (cleared), one entry per row from the returned first row to the last non-empty one, an
+    /// empty row between as `(1, 0)`; `out` stays empty when no row is covered.
+    ///
+    /// The scorer's hot loop, written for it: per row, `u = c(v) -+ sqrt(c(v)^2 - k(v))` with
+    /// the centre `c(v) = -(b v + d) / a` linear and `k(v) = F(0, v) / a` quadratic in `v`, no
+    /// division and no call. This is the roots of [`Self::row_span_fast`] divided through by
+    /// `a`; its guards are the same (an ill-conditioned row, `h^2 <= 1e-9 (c^2 + |k|)`, and a
+    /// root within 1e-6 px of a pixel centre take the per-pixel checked [`Self::row_span`]),
+    /// and the absolute root error is again around 1e-13 px while `|c|` and the half-width stay
+    /// below 1e5 px (beyond, the checked path too).
+    pub fn row_spans_into(&self, height: u32, out: &mut Vec<(i32, i32)>) -> i32 {
+        out.clear();
+        let (lo, hi) = clipped_range(self.row_extent(), height);
+        if self.a == 0.0 {
+            let mut top = None;
+            for span in (lo..hi).filter_map(|row| self.row_span_fast(row)) {
+                push_span(out, *top.get_or_insert(span.row), span.row, (span.first_col, span.last_col));
+            }
+            return top.unwrap_or(0);
+        }
+        let inv_a = 1.0 / self.a;
+        let (c0, c1) = (-self.d * inv_a, -self.b * inv_a);
+        let (k0, k1, k2) = (self.f * inv_a, 2.0 * self.e * inv_a, self.c * inv_a);
+        let mut top = None;
+        for row in lo..hi {
+            let v = f64::from(row);
+            // No mul_add: without FMA in the target it is a library call.
+            let centre = c1 * v + c0;
+            let k = (k2 * v + k1) * v + k0;
+            let h2 = centre * centre - k;
+            let guard = 1e-9 * (centre * centre + k.abs());
+            let span = if h2 < -guard {
+                None
+            } else if h2 <= guard {
+                self.row_span(row).map(|s| (s.first_col, s.last_col))
+            } else {
+                let half = h2.sqrt();
+                let (u1, u2) = (centre - half, centre + half);
+                let frac = |u: f64| (u - (u as i64) as f64).abs();
+                let near = |u: f64| !(1e-6..=1.0 - 1e-6).contains(&frac(u));
+                if !(centre.abs() < 1e5 && half < 1e5) || near(u1) || near(u2) {
+                    self.row_span(row).map(|s| (s.first_col, s.last_col))
+                } else {
+                    // Truncation instead of floor (a library call without SSE4.1 on x86-64).
+                    let floor = |u: f64| {
+                        let t = u as i64;
+                        (if (t as f64) > u { t - 1 } else { t }) as i32
+                    };
+                    let (first, last) = (floor(u1) + 1, floor(u2));
+                    (first <= last).then_some((first, last))
+                }
+            };
+            if let Some(span) = span {
+                push_span(out, *top.get_or_insert(row), row, span);
+            }
+        }
+        top.unwrap_or(0)
+    }
+
     /// The inside rows of column `col`, exactly as the per-pixel test, or `None` if empty.
     pub fn column_span(&self, col: i32) -> Option<ColumnSpan> {
         let (v1, v2) = self.column_roots(f64::from(col))?;
@@ -179,6 +239,15 @@ impl Conic {
         let (lo, hi) = clipped_range(self.column_extent(), width);
         (lo..hi).filter_map(move |col| self.column_span(col))
     }
+}
+
+/// Puts `span` at row `row` of spans starting at row `top`, empty rows before it as `(1, 0)`.
+#[inline]
+fn push_span(out: &mut Vec<(i32, i32)>, top: i32, row: i32, span: (i32, i32)) {
+    while out.len() < (row - top) as usize {
+        out.push((1, 0));
+    }
+    out.push(span);
 }
 
 /// Roots of `alpha t^2 + 2 beta t + gamma`, where the quadratic is positive between them.

@@ -178,3 +178,41 @@ fn conic_centre_is_near_the_projected_centre_of_a_sphere() {
         assert!((DVec2::new(u, v) - want).length() < 0.05, "{}: {u},{v} vs {want}", cam.name);
     }
 }
+
+#[test]
+fn bulk_row_spans_are_the_checked_row_spans() {
+    // Small, large and far parts at both working sizes, thousands of them: the bulk sweep must
+    // give exactly the per-pixel checked spans, row for row.
+    let mut rng = Rng::new(5);
+    let mut spans = Vec::new();
+    let (mut rows, mut fallback_rows) = (0usize, 0usize);
+    for (width, height, focal_scale) in [(320, 240, 0.46), (640, 480, 0.8)] {
+        let view = UndistortedView { width_px: width, height_px: height, focal_scale };
+        for cam in cameras() {
+            let pinhole = PinholeCamera::of(&cam, view);
+            for i in 0..1500 {
+                let mut e = random_ellipsoid(&mut rng);
+                if i % 3 == 0 {
+                    e.semi_axes_mm = DVec3::new(rng.range(8.0, 40.0), rng.range(8.0, 40.0), rng.range(8.0, 40.0));
+                }
+                if i % 5 == 0 {
+                    e.centre_mm += DVec3::new(rng.range(-1500.0, 1500.0), rng.range(-800.0, 800.0), 0.0);
+                }
+                let Ok(conic) = e.quadric().outline_conic(&pinhole) else { continue };
+                let top = conic.row_spans_into(height, &mut spans);
+                let want: Vec<RowSpan> = conic.row_spans(height).collect();
+                let got: Vec<RowSpan> = (top..)
+                    .zip(&spans)
+                    .filter(|(_, s)| s.0 <= s.1)
+                    .map(|(row, &(first_col, last_col))| RowSpan { row, first_col, last_col })
+                    .collect();
+                assert_eq!(got, want, "{}: {e:?}", cam.name);
+                assert!(spans.first().is_none_or(|s| s.0 <= s.1) && spans.last().is_none_or(|s| s.0 <= s.1));
+                rows += want.len();
+                fallback_rows += want.iter().filter(|s| conic.row_span_fast(s.row) != Some(**s)).count();
+            }
+        }
+    }
+    assert!(rows > 200_000, "{rows} rows compared");
+    assert_eq!(fallback_rows, 0, "row_span_fast must agree too");
+}
