@@ -51,6 +51,10 @@ struct CameraView {
     light_cell: Vec<u16>,
     /// Unit direction from the light to the surface point, and the distance.
     from_light: Vec<[f32; 4]>,
+    /// The pixels of each light cell: cell `c` holds `cell_pixels[cell_start[c]..cell_start[c + 1]]`
+    /// (in pixel order), so the booth pass visits only the cells a shadow can fall in.
+    cell_start: Vec<u32>,
+    cell_pixels: Vec<u32>,
 }
 
 /// Side of the square tiles the person's parts are binned into, pixels.
@@ -190,6 +194,8 @@ impl Renderer {
         let mut stats = RenderStats::default();
         scratch.hit.clear();
         scratch.hit.resize(n, passes::NO_PART);
+        // The lit booth everywhere first; the person and the shadows are written over it.
+        out.copy_from_slice(view.lit.as_flattened());
         Self::bin_parts(view, prims, scratch);
         self.trace_person(view, prims, adaptive, scratch, out, &mut stats);
         self.fill_booth(view, prims, adaptive, scratch, out, &mut stats);
@@ -318,6 +324,8 @@ impl CameraView {
             shadowed: Vec::with_capacity(n),
             light_cell: Vec::with_capacity(n),
             from_light: Vec::with_capacity(n),
+            cell_start: Vec::new(),
+            cell_pixels: Vec::new(),
         };
         for y in 0..height {
             for x in 0..width {
@@ -344,7 +352,28 @@ impl CameraView {
                 }
             }
         }
+        // Pixels by light cell (a counting sort).
+        let cells = SHADOW_GRID * SHADOW_GRID;
+        view.cell_start = vec![0; cells + 1];
+        for &c in &view.light_cell {
+            view.cell_start[usize::from(c) + 1] += 1;
+        }
+        for c in 0..cells {
+            view.cell_start[c + 1] += view.cell_start[c];
+        }
+        let mut next = view.cell_start.clone();
+        view.cell_pixels = vec![0; n];
+        for (idx, &c) in view.light_cell.iter().enumerate() {
+            let slot = &mut next[usize::from(c)];
+            view.cell_pixels[*slot as usize] = idx as u32;
+            *slot += 1;
+        }
         view
+    }
+
+    /// The pixels of light cell `cell`.
+    fn cell_pixels(&self, cell: usize) -> &[u32] {
+        &self.cell_pixels[self.cell_start[cell] as usize..self.cell_start[cell + 1] as usize]
     }
 
     /// A pixel box (unclipped) that holds a sphere's image. The sphere's tangent cone is

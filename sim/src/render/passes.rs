@@ -93,11 +93,13 @@ impl Renderer {
         (i, t, normal): (usize, f64, DVec3),
         hit: &mut [u8],
         out: &mut [u8],
+        stats: &mut RenderStats,
     ) {
         let d = DVec3::from_array(view.dirs[idx].map(f64::from));
         let c = shade(prims[i].albedo, normal, view.origin + d * t, self.light, 1.0);
         out[idx * 3..idx * 3 + 3].copy_from_slice(&c);
         hit[idx] = i as u8;
+        stats.person += 1;
     }
 
     /// Traces the person: `scratch.hit` holds each pixel's part (or [`NO_PART`]).
@@ -122,7 +124,7 @@ impl Renderer {
             for (t, bits) in live() {
                 for (x, y) in tile_pixels(t, 1) {
                     if let Some(h) = Self::trace_pixel(view, seen, boxes, bits, (x, y), stats) {
-                        self.put_person(view, prims, y * view.width + x, h, hit, out);
+                        self.put_person(view, prims, y * view.width + x, h, hit, out, stats);
                     }
                 }
             }
@@ -132,7 +134,7 @@ impl Renderer {
         for (t, bits) in live() {
             for (x, y) in tile_pixels(t, 2) {
                 if let Some(h) = Self::trace_pixel(view, seen, boxes, bits, (x, y), stats) {
-                    self.put_person(view, prims, y * view.width + x, h, hit, out);
+                    self.put_person(view, prims, y * view.width + x, h, hit, out, stats);
                 }
             }
         }
@@ -158,7 +160,7 @@ impl Renderer {
                     None => Self::trace_pixel(view, seen, boxes, bits, (x, y), stats),
                 };
                 if let Some(h) = found {
-                    self.put_person(view, prims, idx, h, hit, out);
+                    self.put_person(view, prims, idx, h, hit, out, stats);
                 }
             }
         }
@@ -184,7 +186,9 @@ impl Renderer {
         NO_PART
     }
 
-    /// Fills every pixel the person does not cover with the booth, lit or in shadow.
+    /// Darkens the booth pixels in the person's shadow (`out` holds the lit booth and the
+    /// person). Only the light cells a part can shade are visited, pixel by pixel as the
+    /// reference did over the whole frame: the same pixels, the same tests.
     pub(super) fn fill_booth(
         &self,
         view: &CameraView,
@@ -197,60 +201,55 @@ impl Renderer {
         let Scratch { seen_from_light, shadow_cells, hit, shade_by, .. } = scratch;
         seen_from_light.clear();
         seen_from_light.extend(prims.iter().map(|p| Seen::new(&p.shape, self.light)));
-        let any = self.shadows && self.shadow_grid(prims, seen_from_light, shadow_cells);
+        if !(self.shadows && self.shadow_grid(prims, seen_from_light, shadow_cells)) {
+            return;
+        }
         let (w, h) = (view.width, view.height);
         let seen = &seen_from_light[..];
-        if any && adaptive {
+        let live = || (0..shadow_cells.len()).filter(|&c| shadow_cells[c] != 0).flat_map(|c| view.cell_pixels(c));
+        if adaptive {
             shade_by.clear();
             shade_by.resize(w * h, NO_PART);
-            for y in (0..h).step_by(2) {
-                for x in (0..w).step_by(2) {
-                    let idx = y * w + x;
-                    if hit[idx] == NO_PART {
-                        shade_by[idx] = Self::shadow_at(view, seen, shadow_cells, idx, stats);
-                    }
+            for &idx in live() {
+                let idx = idx as usize;
+                let (x, y) = (idx % w, idx / w);
+                if x & 1 == 0 && y & 1 == 0 && hit[idx] == NO_PART {
+                    shade_by[idx] = Self::shadow_at(view, seen, shadow_cells, idx, stats);
                 }
             }
         }
-        for y in 0..h {
-            for x in 0..w {
-                let idx = y * w + x;
-                if hit[idx] != NO_PART {
-                    stats.person += 1;
-                    continue;
-                }
-                let by = if !any || shadow_cells[usize::from(view.light_cell[idx])] == 0 {
-                    NO_PART
-                } else if !adaptive {
-                    Self::shadow_at(view, seen, shadow_cells, idx, stats)
-                } else if x & 1 == 0 && y & 1 == 0 {
-                    shade_by[idx]
-                } else {
-                    // Anchors on the person say nothing about the booth behind it.
-                    let around = anchors_around(x, y, w, h)
-                        .filter(|(a, n)| a[..*n].iter().all(|&i| hit[i] == NO_PART))
-                        .and_then(|(a, n)| agreed(shade_by, &a[..n]));
-                    match around {
-                        Some(NO_PART) => NO_PART,
-                        Some(part) => {
-                            let [dx, dy, dz, dist] = view.from_light[idx].map(f64::from);
-                            stats.shadow_tests += 1;
-                            if seen[usize::from(part)].intersect(DVec3::new(dx, dy, dz), dist - 1.0).is_some() {
-                                part
-                            } else {
-                                Self::shadow_at(view, seen, shadow_cells, idx, stats)
-                            }
+        for &idx in live() {
+            let idx = idx as usize;
+            if hit[idx] != NO_PART {
+                continue;
+            }
+            let (x, y) = (idx % w, idx / w);
+            let by = if !adaptive {
+                Self::shadow_at(view, seen, shadow_cells, idx, stats)
+            } else if x & 1 == 0 && y & 1 == 0 {
+                shade_by[idx]
+            } else {
+                // Anchors on the person say nothing about the booth behind it.
+                let around = anchors_around(x, y, w, h)
+                    .filter(|(a, n)| a[..*n].iter().all(|&i| hit[i] == NO_PART))
+                    .and_then(|(a, n)| agreed(shade_by, &a[..n]));
+                match around {
+                    Some(NO_PART) => NO_PART,
+                    Some(part) => {
+                        let [dx, dy, dz, dist] = view.from_light[idx].map(f64::from);
+                        stats.shadow_tests += 1;
+                        if seen[usize::from(part)].intersect(DVec3::new(dx, dy, dz), dist - 1.0).is_some() {
+                            part
+                        } else {
+                            Self::shadow_at(view, seen, shadow_cells, idx, stats)
                         }
-                        None => Self::shadow_at(view, seen, shadow_cells, idx, stats),
                     }
-                };
-                let colour = if by == NO_PART {
-                    view.lit[idx]
-                } else {
-                    stats.shadow += 1;
-                    view.shadowed[idx]
-                };
-                out[idx * 3..idx * 3 + 3].copy_from_slice(&colour);
+                    None => Self::shadow_at(view, seen, shadow_cells, idx, stats),
+                }
+            };
+            if by != NO_PART {
+                stats.shadow += 1;
+                out[idx * 3..idx * 3 + 3].copy_from_slice(&view.shadowed[idx]);
             }
         }
     }
