@@ -164,6 +164,22 @@ fn agent_processes_frames_publishes_features_and_scores_particles() {
     let whole = vec![WireEllipsoid::from(&right_part); 6];
     let body = score(&session, &ScoreRequest::new(9, FrameSelector::Latest, ScoreMode::WholeBody, 6, whole));
     assert_eq!(body.result.unwrap().bodies.len(), 1);
+
+    // Shared parts (an arm round's head and shoulders) are sent once and get no counts; each
+    // particle's own parts and its union count as if the particle carried them.
+    let (right, wrong) = (WireEllipsoid::from(&right_part), WireEllipsoid::from(&wrong_part));
+    let carried = vec![wrong, right, right, wrong, wrong, wrong];
+    let full = score(&session, &ScoreRequest::new(10, FrameSelector::Index(k), ScoreMode::WholeBody, 3, carried))
+        .result
+        .unwrap();
+    let shared =
+        ScoreRequest::new(11, FrameSelector::Index(k), ScoreMode::WholeBody, 2, vec![right, right, wrong, wrong])
+            .with_shared(vec![wrong]);
+    let shared = score(&session, &shared).result.unwrap();
+    assert_eq!(shared.parts_per_particle, 2);
+    assert_eq!(shared.parts, [&full.parts[1..3], &full.parts[4..6]].concat());
+    assert_eq!(shared.bodies, full.bodies);
+    assert!(full.bodies[0].union_feature > 0, "{:?}", full.bodies);
 }
 
 #[test]

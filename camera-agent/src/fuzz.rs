@@ -82,8 +82,11 @@ mod tests {
         let seeds = [
             ScoreRequest::new(1, FrameSelector::Index(1), ScoreMode::Parts, 2, vec![head; 8]).encode(),
             ScoreRequest::new(2, FrameSelector::Latest, ScoreMode::WholeBody, 3, vec![head; 9]).encode(),
+            ScoreRequest::new(3, FrameSelector::Latest, ScoreMode::WholeBody, 2, vec![head; 6])
+                .with_shared(vec![head; 2])
+                .encode(),
         ];
-        let case = |rng: &mut ww_model::rng::Rng, out: &mut Vec<u8>| mutate(&seeds[rng.below(2)], rng, out);
+        let case = |rng: &mut ww_model::rng::Rng, out: &mut Vec<u8>| mutate(&seeds[rng.below(seeds.len())], rng, out);
         let scored = run("score request service", 3_000, 21, case, |b| score_request(&mut service, &ring, b));
         assert!((150..2_900).contains(&scored), "{scored} of 3000 mutated requests scored");
     }

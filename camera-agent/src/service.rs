@@ -14,6 +14,7 @@ pub struct ScoringService {
     camera: String,
     scorer: Scorer,
     max_particles: u32,
+    shared: Vec<Ellipsoid>,
     parts: Vec<Ellipsoid>,
     valid: Vec<bool>,
     counts: Vec<PartCounts>,
@@ -26,6 +27,7 @@ impl ScoringService {
             camera: camera.to_owned(),
             scorer,
             max_particles,
+            shared: Vec::new(),
             parts: Vec::new(),
             valid: Vec::new(),
             counts: Vec::new(),
@@ -50,9 +52,15 @@ impl ScoringService {
                 limit: self.max_particles,
             });
         }
+        // Shared parts lead every particle. An invalid one is left out, as an invalid own part
+        // is, and the union (which would have held it) is reported empty.
+        self.shared.clear();
+        self.shared.extend(req.shared.iter().filter_map(|w| w.to_ellipsoid()));
+        let shared_valid = self.shared.len() == req.shared.len();
         // Hold the frame, not the lock, while scoring.
         let frame = ring.read().unwrap_or_else(|e| e.into_inner()).get(req.frame)?;
         let ppp = usize::from(req.parts_per_particle);
+        let context = self.shared.len();
         let occlusion = req.mode == ScoreMode::WholeBody;
         let mut scores = Scores {
             frame_index: frame.index,
@@ -64,6 +72,7 @@ impl ScoringService {
         };
         for particle in req.ellipsoids.chunks_exact(ppp) {
             self.parts.clear();
+            self.parts.extend_from_slice(&self.shared);
             self.valid.clear();
             for w in particle {
                 match w.to_ellipsoid() {
@@ -76,9 +85,10 @@ impl ScoringService {
             }
             self.counts.clear();
             self.counts.resize(self.parts.len(), PartCounts::default());
-            let body = self.scorer.score_particle(&frame.maps, &self.parts, occlusion, &mut self.counts);
+            let body =
+                self.scorer.score_particle_in_context(&frame.maps, &self.parts, context, occlusion, &mut self.counts);
             // Invalid ellipsoids (NaN, non-positive axes) count as not projected.
-            let mut k = 0;
+            let mut k = context;
             for &ok in &self.valid {
                 if ok {
                     scores.parts.push(self.counts[k]);
@@ -88,7 +98,8 @@ impl ScoringService {
                 }
             }
             if occlusion {
-                scores.bodies.push(if self.valid.iter().all(|&v| v) { body } else { BodyCounts::default() });
+                let valid = shared_valid && self.valid.iter().all(|&v| v);
+                scores.bodies.push(if valid { body } else { BodyCounts::default() });
             }
         }
         Ok(scores)

@@ -89,11 +89,19 @@ impl LocalAgents {
 }
 
 impl Transport for LocalAgents {
-    fn round(&mut self, frame: u64, mode: ScoreMode, parts_per_particle: u16, ellipsoids: &[WireEllipsoid]) -> Round {
+    fn round(
+        &mut self,
+        frame: u64,
+        mode: ScoreMode,
+        shared: &[WireEllipsoid],
+        parts_per_particle: u16,
+        ellipsoids: &[WireEllipsoid],
+    ) -> Round {
         let id = self.next_id;
         self.next_id += 1;
-        let bytes =
-            ScoreRequest::new(id, FrameSelector::Index(frame), mode, parts_per_particle, ellipsoids.to_vec()).encode();
+        let bytes = ScoreRequest::new(id, FrameSelector::Index(frame), mode, parts_per_particle, ellipsoids.to_vec())
+            .with_shared(shared.to_vec())
+            .encode();
         let muted = self.muted.clone();
         let replies: Vec<(String, std::thread::Result<ScoreReply>)> = std::thread::scope(|s| {
             let handles: Vec<_> = self

@@ -181,6 +181,20 @@ impl Scorer {
         occlusion: bool,
         out: &mut [PartCounts],
     ) -> BodyCounts {
+        self.score_particle_in_context(maps, parts, 0, occlusion, out)
+    }
+
+    /// [`Self::score_particle`] where the first `context` parts (an arm hypothesis's head and
+    /// shoulders) are there only to occlude and for the union: their counts, `out[..context]`,
+    /// are left as they are, which saves correcting them for the other parts' occlusion.
+    pub fn score_particle_in_context(
+        &mut self,
+        maps: &FeatureMaps,
+        parts: &[Ellipsoid],
+        context: usize,
+        occlusion: bool,
+        out: &mut [PartCounts],
+    ) -> BodyCounts {
         let (w, h) = (maps.width() as i32, maps.height() as i32);
         self.parts.resize_with(parts.len(), PartSpans::default);
         // First every part's spans (kept from the last particle when the part is the same);
@@ -209,10 +223,10 @@ impl Scorer {
         // counted once per frame and corrected only where the other parts reach.
         let shared =
             if occlusion { self.shared.prepare(&self.parts, kept, maps, &mut self.runs, &mut self.scratch) } else { 0 };
-        if shared > 0 {
-            out[..shared].copy_from_slice(self.shared.counts());
+        if shared > context {
+            out[context..shared].copy_from_slice(&self.shared.counts()[context..]);
         }
-        for (i, counts) in out.iter_mut().enumerate().take(parts.len()).skip(shared) {
+        for (i, counts) in out.iter_mut().enumerate().take(parts.len()).skip(shared.max(context)) {
             let part = &self.parts[i];
             *counts = part.inside(maps);
             if !counts.projected {
@@ -241,7 +255,7 @@ impl Scorer {
             return BodyCounts::default();
         }
         if shared > 0 {
-            self.shared.occlude(&self.parts, maps, out, &mut self.runs, &mut self.scratch);
+            self.shared.occlude(&self.parts, maps, context, out, &mut self.runs, &mut self.scratch);
             return self.shared.union_with(&self.parts, maps, &mut self.runs);
         }
         self.union(maps)

@@ -164,12 +164,13 @@ impl SharedParts {
         }
     }
 
-    /// Takes from each shared part's counts in `out` its boundary pixels inside the nearer of
-    /// the other parts of `parts` (those after the shared ones).
+    /// Takes from each shared part's counts in `out` (from part `from` on) its boundary pixels
+    /// inside the nearer of the other parts of `parts` (those after the shared ones).
     pub(crate) fn occlude(
         &self,
         parts: &[PartSpans],
         maps: &FeatureMaps,
+        from: usize,
         out: &mut [PartCounts],
         runs: &mut Vec<(i32, i32)>,
         scratch: &mut Vec<(i32, i32)>,
@@ -177,7 +178,7 @@ impl SharedParts {
         let w = maps.width() as i32;
         let k = self.key.len();
         let mut small = Runs::new();
-        for (i, counts) in out.iter_mut().enumerate().take(k) {
+        for (i, counts) in out.iter_mut().enumerate().take(k).skip(from) {
             let depth = parts[i].depth;
             let nearer = || parts[k..].iter().filter(move |p| p.projected() && p.depth < depth);
             let (mut covers, mut top, mut bottom) = (0, i32::MAX, i32::MIN);

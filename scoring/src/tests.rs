@@ -174,6 +174,7 @@ fn parts_repeated_across_particles_and_frames_score_as_if_new() {
         let (w, h) = (view.width_px as usize, view.height_px as usize);
         let mut maps = FeatureMaps::new(12, 2.0);
         let mut scorer = Scorer::new(&view);
+        let mut context_scorer = Scorer::new(&view);
         let centre = DVec3::new(0.0, 1300.0, 1000.0);
         let shared: Vec<Ellipsoid> = (0..2)
             .map(|_| Ellipsoid {
@@ -201,6 +202,12 @@ fn parts_repeated_across_particles_and_frames_score_as_if_new() {
                 let slow_body = reference::score_particle(&scorer, &maps, &parts, true, &mut slow);
                 assert_eq!(fast, slow, "{} frame {frame}", view.name);
                 assert_eq!(fast_body, slow_body, "{} frame {frame}", view.name);
+                // The head and shoulders as context only (an arm round's request): the same
+                // counts for the arm's parts and the same union.
+                let mut own = [PartCounts::default(); 4];
+                let body = context_scorer.score_particle_in_context(&maps, &parts, 2, true, &mut own);
+                assert_eq!(own[2..], slow[2..], "{} frame {frame}, in context", view.name);
+                assert_eq!(body, slow_body, "{} frame {frame}, in context", view.name);
             }
             // A parts-mode round (no occlusion, a shorter particle) between arm rounds, as the
             // tracker's root rounds come between them.

@@ -37,9 +37,17 @@ pub struct Round {
 
 /// How the tracker reaches the cameras.
 pub trait Transport {
-    /// Scores `ellipsoids` (`parts_per_particle` per particle) against frame `frame` in every
-    /// camera that answers before the round's deadline.
-    fn round(&mut self, frame: u64, mode: ScoreMode, parts_per_particle: u16, ellipsoids: &[WireEllipsoid]) -> Round;
+    /// Scores `ellipsoids` (`parts_per_particle` per particle, each led by the `shared` ones,
+    /// which get no counts; whole-body mode only) against frame `frame` in every camera that
+    /// answers before the round's deadline.
+    fn round(
+        &mut self,
+        frame: u64,
+        mode: ScoreMode,
+        shared: &[WireEllipsoid],
+        parts_per_particle: u16,
+        ellipsoids: &[WireEllipsoid],
+    ) -> Round;
 }
 
 /// Which filters are tracking.
@@ -277,7 +285,7 @@ impl Tracker {
             self.ellipsoids.push((&torso.shoulders_part(&dims)).into());
             self.ellipsoids.push((&torso.above_head_part(&dims)).into());
         }
-        let round = transport.round(frame, ScoreMode::Parts, ROOT_PARTS as u16, &self.ellipsoids);
+        let round = transport.round(frame, ScoreMode::Parts, &[], ROOT_PARTS as u16, &self.ellipsoids);
         self.log.note(&round);
         let (pooled, above) = (&mut self.pooled, &mut self.above);
         let side = self.side_cameras.as_deref();
@@ -302,7 +310,8 @@ impl Tracker {
             self.elbows[i].explore_with(t);
         }
         push_hypotheses(&mut self.ellipsoids, &torso, &dims, &self.shoulders, &self.elbows);
-        let round = transport.round(frame, ScoreMode::WholeBody, ARM_PARTS as u16, &self.ellipsoids);
+        let shared = torso_parts(&torso, &dims);
+        let round = transport.round(frame, ScoreMode::WholeBody, &shared, ARM_PARTS as u16, &self.ellipsoids);
         self.log.note(&round);
         pool_arms(&round, self.ellipsoids.len() / ARM_PARTS, &mut self.pooled);
         let blocks = [self.shoulders[0].particles().len(), self.shoulders[1].particles().len()];
@@ -331,7 +340,8 @@ impl Tracker {
                 push_arm(&mut self.ellipsoids, &torso, &d, side, self.shoulders[i].estimate, self.elbows[i].estimate);
             }
         }
-        let round = transport.round(frame, ScoreMode::WholeBody, ARM_PARTS as u16, &self.ellipsoids);
+        let shared = torso_parts(&torso, &dims);
+        let round = transport.round(frame, ScoreMode::WholeBody, &shared, ARM_PARTS as u16, &self.ellipsoids);
         self.log.note(&round);
         pool_arms(&round, self.ellipsoids.len() / ARM_PARTS, &mut self.pooled);
         let blocks = [
@@ -412,7 +422,7 @@ impl Tracker {
                 self.ellipsoids.push(WireEllipsoid::from(e as &Ellipsoid));
             }
         }
-        let round = transport.round(frame, ScoreMode::WholeBody, 6, &self.ellipsoids);
+        let round = transport.round(frame, ScoreMode::WholeBody, &[], 6, &self.ellipsoids);
         self.log.note(&round);
         let n = whole.particles().len();
         pool(&round, 6, n, &mut self.pooled);
@@ -480,9 +490,15 @@ impl RoundLog {
     }
 }
 
-/// Ellipsoids per arm hypothesis: head and shoulders (the estimate, the same for all) for
-/// occlusion and the overlap, then the upper arm and the forearm with hand.
-const ARM_PARTS: usize = 4;
+/// Ellipsoids per arm hypothesis: the upper arm and the forearm with hand. Every hypothesis of
+/// a round is led by the head and shoulders of the estimate ([`torso_parts`], sent once as the
+/// request's shared parts), for occlusion and the overlap.
+const ARM_PARTS: usize = 2;
+
+/// The head and shoulders every arm hypothesis of a round shares.
+fn torso_parts(torso: &TorsoFrame, dims: &BodyDims) -> [WireEllipsoid; 2] {
+    [(&torso.head_part(dims)).into(), (&torso.shoulders_part(dims)).into()]
+}
 
 /// One arm hypothesis as [`ARM_PARTS`] ellipsoids.
 fn push_arm(
@@ -493,8 +509,6 @@ fn push_arm(
     shoulder: DQuat,
     elbow: DQuat,
 ) {
-    out.push((&torso.head_part(dims)).into());
-    out.push((&torso.shoulders_part(dims)).into());
     let upper = upper_arm(torso, dims, side, shoulder);
     out.push((&upper.part).into());
     out.push((&lower_arm(&upper, dims, side, elbow).part).into());
@@ -528,8 +542,8 @@ fn pool_arms(round: &Round, particles: usize, out: &mut Vec<Pooled>) {
             continue;
         }
         for (i, (chunk, body)) in chunks.zip(&s.bodies).enumerate() {
-            out[i].add(&chunk[2]);
-            out[i].add(&chunk[3]);
+            out[i].add(&chunk[0]);
+            out[i].add(&chunk[1]);
             out[i].add_body(body, s.feature_total);
         }
     }

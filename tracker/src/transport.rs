@@ -34,10 +34,18 @@ impl ZenohTransport {
 }
 
 impl Transport for ZenohTransport {
-    fn round(&mut self, frame: u64, mode: ScoreMode, parts_per_particle: u16, ellipsoids: &[WireEllipsoid]) -> Round {
+    fn round(
+        &mut self,
+        frame: u64,
+        mode: ScoreMode,
+        shared: &[WireEllipsoid],
+        parts_per_particle: u16,
+        ellipsoids: &[WireEllipsoid],
+    ) -> Round {
         let id = self.next_id;
         self.next_id += 1;
-        let req = ScoreRequest::new(id, FrameSelector::Index(frame), mode, parts_per_particle, ellipsoids.to_vec());
+        let req = ScoreRequest::new(id, FrameSelector::Index(frame), mode, parts_per_particle, ellipsoids.to_vec())
+            .with_shared(shared.to_vec());
         let mut round = Round::default();
         let live: BTreeSet<String> = self.live.lock().unwrap_or_else(|e| e.into_inner()).clone();
         let replies = match self

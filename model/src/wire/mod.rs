@@ -15,8 +15,8 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 /// Version of every postcard payload defined here (2: part counts carry the occluded
-/// boundary).
-pub const WIRE_VERSION: u16 = 2;
+/// boundary; 3: score requests carry shared parts once).
+pub const WIRE_VERSION: u16 = 3;
 /// Largest frame side accepted from the wire, pixels.
 pub const MAX_FRAME_SIDE: u32 = 8192;
 

@@ -79,7 +79,11 @@ pub struct ScoreRequest {
     pub frame: FrameSelector,
     /// The mode.
     pub mode: ScoreMode,
-    /// Ellipsoids per particle.
+    /// Whole-body mode: ellipsoids every particle starts with (an arm hypothesis's head and
+    /// shoulders), sent once. They occlude and belong to each particle's union like its own
+    /// parts, but get no counts of their own. Empty in parts mode.
+    pub shared: Vec<WireEllipsoid>,
+    /// Each particle's own ellipsoids (after the shared ones).
     pub parts_per_particle: u16,
     /// `particles * parts_per_particle` ellipsoids, particle by particle.
     pub ellipsoids: Vec<WireEllipsoid>,
@@ -94,7 +98,13 @@ impl ScoreRequest {
         parts_per_particle: u16,
         ellipsoids: Vec<WireEllipsoid>,
     ) -> Self {
-        Self { version: WIRE_VERSION, request_id, frame, mode, parts_per_particle, ellipsoids }
+        Self { version: WIRE_VERSION, request_id, frame, mode, shared: Vec::new(), parts_per_particle, ellipsoids }
+    }
+
+    /// With `shared` ellipsoids leading every particle (whole-body mode).
+    pub fn with_shared(mut self, shared: Vec<WireEllipsoid>) -> Self {
+        self.shared = shared;
+        self
     }
 
     /// Number of particles.
@@ -111,14 +121,18 @@ impl ScoreRequest {
     pub fn decode(bytes: &[u8]) -> Result<Self, WireError> {
         let r: Self = decode(bytes, "score request")?;
         let ppp = usize::from(r.parts_per_particle);
+        let size = |message: String| Err(WireError::Size { what: "score request", message });
         if ppp == 0 || ppp > 16 || !r.ellipsoids.len().is_multiple_of(ppp) {
-            return Err(WireError::Size {
-                what: "score request",
-                message: format!(
-                    "{} ellipsoids do not split into particles of {ppp} parts (1 to 16)",
-                    r.ellipsoids.len()
-                ),
-            });
+            return size(format!(
+                "{} ellipsoids do not split into particles of {ppp} parts (1 to 16)",
+                r.ellipsoids.len()
+            ));
+        }
+        if r.shared.len() + ppp > 16 {
+            return size(format!("{} shared and {ppp} own parts: a particle has at most 16", r.shared.len()));
+        }
+        if !r.shared.is_empty() && r.mode == ScoreMode::Parts {
+            return size(format!("{} shared parts in parts mode (they only count in whole-body mode)", r.shared.len()));
         }
         Ok(r)
     }
@@ -202,9 +216,9 @@ pub struct Scores {
     pub capture_time_us: u64,
     /// Feature pixels in the whole frame.
     pub feature_total: u32,
-    /// Parts per particle.
+    /// Parts per particle (the request's own parts; shared parts get no counts).
     pub parts_per_particle: u16,
-    /// Per particle and part, particle by particle.
+    /// Per particle and own part, particle by particle.
     pub parts: Vec<PartCounts>,
     /// Per particle (whole-body mode only).
     pub bodies: Vec<BodyCounts>,
@@ -259,6 +273,14 @@ mod tests {
         assert_eq!(req.particles(), 3);
         let odd = ScoreRequest::new(9, FrameSelector::Latest, ScoreMode::Parts, 4, vec![w; 6]);
         assert!(matches!(ScoreRequest::decode(&odd.encode()), Err(WireError::Size { .. })));
+        let arms =
+            ScoreRequest::new(9, FrameSelector::Latest, ScoreMode::WholeBody, 2, vec![w; 6]).with_shared(vec![w; 2]);
+        assert_eq!(ScoreRequest::decode(&arms.encode()).unwrap(), arms);
+        let many =
+            ScoreRequest::new(9, FrameSelector::Latest, ScoreMode::WholeBody, 2, vec![w; 6]).with_shared(vec![w; 15]);
+        assert!(matches!(ScoreRequest::decode(&many.encode()), Err(WireError::Size { .. })));
+        let parts = ScoreRequest::new(9, FrameSelector::Latest, ScoreMode::Parts, 2, vec![w; 6]).with_shared(vec![w]);
+        assert!(matches!(ScoreRequest::decode(&parts.encode()), Err(WireError::Size { .. })));
         let rep = ScoreReply::new(9, "left", Err(ScoreError::TooManyParticles { got: 9, limit: 2 }));
         assert_eq!(ScoreReply::decode(&rep.encode()).unwrap(), rep);
         let bad = WireEllipsoid { semi_axes_mm: [0.0, 1.0, 1.0], ..w };
