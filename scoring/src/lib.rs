@@ -9,6 +9,7 @@
 pub mod dt;
 pub mod maps;
 pub mod reference;
+mod runs;
 pub mod score;
 mod shared;
 #[cfg(test)]

@@ -10,6 +10,7 @@ use ww_model::quadric::{Conic, Ellipsoid, NEAR_PLANE_MM, Quadric};
 use ww_model::wire::{BodyCounts, PartCounts};
 
 use crate::maps::FeatureMaps;
+use crate::runs::{Runs, boundary_ends, clipped_len, merge, subtract_from_all};
 use crate::shared::SharedParts;
 
 /// A part's rows in the image: unclipped spans from `top`, empty rows as `(1, 0)`; the rows
@@ -71,54 +72,6 @@ pub struct Scorer {
     runs: Vec<(i32, i32)>,
     scratch: Vec<(i32, i32)>,
     nearer: Vec<usize>,
-}
-
-/// `a \ b` for inclusive integer intervals, pushed into `out` (up to two pieces).
-pub(crate) fn subtract(a: (i32, i32), b: Option<(i32, i32)>, out: &mut Vec<(i32, i32)>) {
-    match b {
-        None => out.push(a),
-        Some((b0, b1)) => {
-            if b1 < a.0 || b0 > a.1 {
-                out.push(a);
-            } else {
-                if a.0 < b0 {
-                    out.push((a.0, b0 - 1));
-                }
-                if b1 < a.1 {
-                    out.push((b1 + 1, a.1));
-                }
-            }
-        }
-    }
-}
-
-/// Sorts and merges overlapping or touching intervals in place.
-pub(crate) fn merge(runs: &mut Vec<(i32, i32)>) {
-    if runs.len() < 2 {
-        return;
-    }
-    // A row holds a few runs: an insertion sort inline beats the library sort's call.
-    if runs.len() <= 8 {
-        for i in 1..runs.len() {
-            let mut j = i;
-            while j > 0 && runs[j] < runs[j - 1] {
-                runs.swap(j, j - 1);
-                j -= 1;
-            }
-        }
-    } else {
-        runs.sort_unstable();
-    }
-    let mut w = 0;
-    for r in 0..runs.len() {
-        if w > 0 && runs[r].0 <= runs[w - 1].1 + 1 {
-            runs[w - 1].1 = runs[w - 1].1.max(runs[r].1);
-        } else {
-            runs[w] = runs[r];
-            w += 1;
-        }
-    }
-    runs.truncate(w);
 }
 
 impl Scorer {
@@ -361,101 +314,6 @@ pub(crate) fn occluded_runs(
     all - clipped_len(runs, w)
 }
 
-/// A row's runs on the stack: a part's boundary (at most two runs) or a cached row, less up to
-/// [`Self::MAX_COVERS`] nearer parts' spans, each of which splits at most one run in two.
-/// Changed in place only: a copy of the whole array is a store-forwarding stall.
-#[derive(Debug)]
-pub(crate) struct Runs {
-    len: usize,
-    runs: [(i32, i32); Runs::CAPACITY],
-}
-
-impl Runs {
-    /// Covers a part's boundary on one row can take.
-    pub(crate) const MAX_COVERS: usize = 6;
-    const CAPACITY: usize = 2 + Self::MAX_COVERS;
-
-    pub(crate) const fn new() -> Self {
-        Self { len: 0, runs: [(0, 0); Self::CAPACITY] }
-    }
-
-    /// The boundary of span `(a, b)` between the spans above and below (see [`boundary_ends`]).
-    #[inline]
-    fn set_boundary(&mut self, (a, b): (i32, i32), above: Option<(i32, i32)>, below: Option<(i32, i32)>) {
-        let (l, r) = boundary_ends((a, b), above, below);
-        if r <= l + 1 {
-            self.runs[0] = (a, b);
-            self.len = 1;
-        } else {
-            self.runs[0] = (a, l);
-            self.runs[1] = (r, b);
-            self.len = 2;
-        }
-    }
-
-    /// Sets the runs to `runs` when `covers` more subtractions cannot overflow them (false: not).
-    #[inline]
-    pub(crate) fn set(&mut self, runs: &[(i32, i32)], covers: usize) -> bool {
-        if runs.len() + covers > Self::CAPACITY {
-            return false;
-        }
-        // Element by element: a few runs, and no call to memcpy.
-        for (o, &r) in self.runs.iter_mut().zip(runs) {
-            *o = r;
-        }
-        self.len = runs.len();
-        true
-    }
-
-    pub(crate) fn as_slice(&self) -> &[(i32, i32)] {
-        &self.runs[..self.len]
-    }
-
-    /// Whether `(c0, c1)` overlaps any run.
-    #[inline]
-    pub(crate) fn touches(&self, (c0, c1): (i32, i32)) -> bool {
-        self.as_slice().iter().any(|&(a, b)| c1 >= a && c0 <= b)
-    }
-
-    /// Takes `(c0, c1)` out of the runs, in place (a split adds one run; see [`Self::set`]).
-    #[inline]
-    pub(crate) fn subtract(&mut self, (c0, c1): (i32, i32)) {
-        let mut i = 0;
-        while i < self.len {
-            let (a, b) = self.runs[i];
-            if c1 < a || c0 > b {
-                i += 1;
-                continue;
-            }
-            match (a < c0, c1 < b) {
-                (true, true) => {
-                    for j in (i + 1..self.len).rev() {
-                        self.runs[j + 1] = self.runs[j];
-                    }
-                    self.runs[i] = (a, c0 - 1);
-                    self.runs[i + 1] = (c1 + 1, b);
-                    self.len += 1;
-                    i += 2;
-                }
-                (true, false) => {
-                    self.runs[i] = (a, c0 - 1);
-                    i += 1;
-                }
-                (false, true) => {
-                    self.runs[i] = (c1 + 1, b);
-                    i += 1;
-                }
-                (false, false) => {
-                    for j in i + 1..self.len {
-                        self.runs[j - 1] = self.runs[j];
-                    }
-                    self.len -= 1;
-                }
-            }
-        }
-    }
-}
-
 /// Counts the boundary of `parts[i]` on its rows into `counts`, less (and counted as occluded)
 /// the pixels inside the parts `nearer` (at most [`Runs::MAX_COVERS`]): the same pixels as
 /// [`occluded_runs`], without its vectors.
@@ -483,30 +341,6 @@ fn add_boundary(parts: &[PartSpans], i: usize, nearer: &[usize], maps: &FeatureM
     }
 }
 
-/// Pixels of disjoint runs inside columns `0..w`.
-fn clipped_len(runs: &[(i32, i32)], w: i32) -> u32 {
-    runs.iter().map(|&(a, b)| (b.min(w - 1) - a.max(0) + 1).max(0) as u32).sum()
-}
-
-/// The boundary of span `(a, b)` between the spans `above` and `below` as `[a, l]` and
-/// `[r, b]` (one run `[a, b]` when `r <= l + 1`): the span's ends and what the rows above and
-/// below do not cover, pieces that start at `a` or end at `b`.
-#[inline]
-fn boundary_ends((a, b): (i32, i32), above: Option<(i32, i32)>, below: Option<(i32, i32)>) -> (i32, i32) {
-    let (ua, ub) = above.unwrap_or((i32::MAX, i32::MIN));
-    let (da, db) = below.unwrap_or((i32::MAX, i32::MIN));
-    (a.max(b.min(ua.max(da).saturating_sub(1))), b.min(a.max(ub.min(db).saturating_add(1))))
-}
-
-/// `runs` less `cover`, in place.
-pub(crate) fn subtract_from_all(runs: &mut Vec<(i32, i32)>, cover: (i32, i32), scratch: &mut Vec<(i32, i32)>) {
-    scratch.clear();
-    for &r in runs.iter() {
-        subtract(r, Some(cover), scratch);
-    }
-    std::mem::swap(runs, scratch);
-}
-
 /// Counts the boundary run `x0..=x1` of row `y` (clipped to the image).
 #[inline]
 pub(crate) fn add_run(maps: &FeatureMaps, y: i32, x0: i32, x1: i32, w: i32, counts: &mut PartCounts) {
@@ -518,25 +352,4 @@ pub(crate) fn add_run(maps: &FeatureMaps, y: i32, x0: i32, x1: i32, w: i32, coun
     counts.boundary += (x1 - x0 + 1) as u32;
     counts.boundary_matched += matched;
     counts.boundary_dist_sum += dist;
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn interval_arithmetic() {
-        let mut out = Vec::new();
-        subtract((0, 10), Some((3, 5)), &mut out);
-        assert_eq!(out, [(0, 2), (6, 10)]);
-        out.clear();
-        subtract((0, 10), Some((-5, 20)), &mut out);
-        assert!(out.is_empty());
-        subtract((0, 10), None, &mut out);
-        subtract((4, 4), Some((0, 3)), &mut out);
-        assert_eq!(out, [(0, 10), (4, 4)]);
-        let mut runs = vec![(5, 5), (0, 2), (3, 4), (9, 9), (1, 1)];
-        merge(&mut runs);
-        assert_eq!(runs, [(0, 5), (9, 9)]);
-    }
 }

@@ -8,16 +8,8 @@ use ww_model::quadric::Ellipsoid;
 use ww_model::wire::{BodyCounts, PartCounts};
 
 use crate::maps::FeatureMaps;
-use crate::score::{PartSpans, Runs, add_run, add_union, live_rows, occluded_runs, row_union, subtract_from_all};
-
-/// The boundary counts of disjoint runs on row `y`.
-fn run_counts(maps: &FeatureMaps, y: i32, runs: &[(i32, i32)], w: i32) -> PartCounts {
-    let mut counts = PartCounts::default();
-    for &(r0, r1) in runs {
-        add_run(maps, y, r0, r1, w, &mut counts);
-    }
-    counts
-}
+use crate::runs::{Rows, Runs, run_counts, subtract_from_all};
+use crate::score::{PartSpans, add_union, live_rows, occluded_runs, row_union};
 
 /// Adds to `body` the pixels of `run` (in the image) outside the sorted disjoint runs `cached`.
 fn add_outside(maps: &FeatureMaps, y: i32, (a, b): (i32, i32), cached: &[(i32, i32)], body: &mut BodyCounts) {
@@ -38,37 +30,6 @@ fn add_outside(maps: &FeatureMaps, y: i32, (a, b): (i32, i32), cached: &[(i32, i
         }
     }
     add_union(maps, y, &[(from, b)], body);
-}
-
-/// Runs row by row: row `first + r` holds `runs[offsets[r]..offsets[r + 1]]`.
-#[derive(Debug, Default, Clone)]
-struct Rows {
-    first: i32,
-    offsets: Vec<u32>,
-    runs: Vec<(i32, i32)>,
-}
-
-impl Rows {
-    fn start(&mut self, first: i32) {
-        self.first = first;
-        self.offsets.clear();
-        self.offsets.push(0);
-        self.runs.clear();
-    }
-
-    fn push_row(&mut self, runs: &[(i32, i32)]) {
-        self.runs.extend_from_slice(runs);
-        self.offsets.push(self.runs.len() as u32);
-    }
-
-    fn at(&self, y: i32) -> &[(i32, i32)] {
-        let r = y - self.first;
-        if r < 0 || r as usize + 1 >= self.offsets.len() {
-            return &[];
-        }
-        let r = r as usize;
-        &self.runs[self.offsets[r] as usize..self.offsets[r + 1] as usize]
-    }
 }
 
 /// The shared parts of the last particles and their counts against one build of the maps.

@@ -251,3 +251,49 @@ fn many_overlapping_parts_take_the_general_path_and_agree() {
         assert!(occluded > 500, "{}: the parts must occlude each other ({occluded})", view.name);
     }
 }
+
+#[test]
+fn parts_repeated_behind_changing_ones_score_as_if_new() {
+    // An elbow round: the upper arm repeats for runs of hypotheses (resampled shoulders) while
+    // the forearm changes every time; the scorer keeps the repeated part's own counts and must
+    // still correct them for each particle's nearer parts and for a new frame's maps.
+    let mut rng = Rng::new(31);
+    let mut repeats = 0;
+    for view in views() {
+        let (w, h) = (view.width_px as usize, view.height_px as usize);
+        let mut maps = FeatureMaps::new(12, 2.0);
+        let mut scorer = Scorer::new(&view);
+        let centre = DVec3::new(0.0, 1300.0, 1000.0);
+        let around = |rng: &mut Rng, spread: f64| Ellipsoid {
+            centre_mm: centre + DVec3::new(rng.normal(), rng.normal(), rng.normal()) * spread,
+            ..random_part(rng)
+        };
+        let mut head = around(&mut rng, 80.0);
+        let shoulders = around(&mut rng, 80.0);
+        let mut upper = around(&mut rng, 120.0);
+        for frame in 0..3 {
+            maps.build(&feature_image(&mut rng, w, h), w);
+            for k in 0..40 {
+                if k % 5 == 4 {
+                    upper = around(&mut rng, 120.0);
+                } else {
+                    repeats += 1;
+                }
+                if k % 7 == 6 {
+                    head = around(&mut rng, 80.0);
+                }
+                let parts = [head, shoulders, upper, around(&mut rng, 150.0)];
+                let (mut fast, mut slow) = ([PartCounts::default(); 4], [PartCounts::default(); 4]);
+                let fast_body = scorer.score_particle_in_context(&maps, &parts, 2, true, &mut fast);
+                let slow_body = reference::score_particle(&scorer, &maps, &parts, true, &mut slow);
+                assert_eq!(fast[2..], slow[2..], "{} frame {frame} particle {k}", view.name);
+                assert_eq!(fast_body, slow_body, "{} frame {frame} particle {k}", view.name);
+                // Without occlusion too (nothing nearer to correct for).
+                scorer.score_particle(&maps, &parts, false, &mut fast);
+                reference::score_particle(&scorer, &maps, &parts, false, &mut slow);
+                assert_eq!(fast, slow, "{} frame {frame} particle {k}, parts mode", view.name);
+            }
+        }
+    }
+    assert!(repeats > 250, "{repeats} repeats");
+}

@@ -198,6 +198,7 @@ impl Renderer {
         out.copy_from_slice(view.lit.as_flattened());
         Self::bin_parts(view, prims, scratch);
         self.trace_person(view, prims, adaptive, scratch, out, &mut stats);
+        stats.person = scratch.hit.iter().filter(|&&h| h != passes::NO_PART).count();
         self.fill_booth(view, prims, adaptive, scratch, out, &mut stats);
         self.sensor(camera, frame, out);
         stats

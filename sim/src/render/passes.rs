@@ -93,13 +93,11 @@ impl Renderer {
         (i, t, normal): (usize, f64, DVec3),
         hit: &mut [u8],
         out: &mut [u8],
-        stats: &mut RenderStats,
     ) {
         let d = DVec3::from_array(view.dirs[idx].map(f64::from));
         let c = shade(prims[i].albedo, normal, view.origin + d * t, self.light, 1.0);
         out[idx * 3..idx * 3 + 3].copy_from_slice(&c);
         hit[idx] = i as u8;
-        stats.person += 1;
     }
 
     /// Traces the person: `scratch.hit` holds each pixel's part (or [`NO_PART`]).
@@ -124,7 +122,7 @@ impl Renderer {
             for (t, bits) in live() {
                 for (x, y) in tile_pixels(t, 1) {
                     if let Some(h) = Self::trace_pixel(view, seen, boxes, bits, (x, y), stats) {
-                        self.put_person(view, prims, y * view.width + x, h, hit, out, stats);
+                        self.put_person(view, prims, y * view.width + x, h, hit, out);
                     }
                 }
             }
@@ -134,7 +132,7 @@ impl Renderer {
         for (t, bits) in live() {
             for (x, y) in tile_pixels(t, 2) {
                 if let Some(h) = Self::trace_pixel(view, seen, boxes, bits, (x, y), stats) {
-                    self.put_person(view, prims, y * view.width + x, h, hit, out, stats);
+                    self.put_person(view, prims, y * view.width + x, h, hit, out);
                 }
             }
         }
@@ -160,7 +158,7 @@ impl Renderer {
                     None => Self::trace_pixel(view, seen, boxes, bits, (x, y), stats),
                 };
                 if let Some(h) = found {
-                    self.put_person(view, prims, idx, h, hit, out, stats);
+                    self.put_person(view, prims, idx, h, hit, out);
                 }
             }
         }
