@@ -199,17 +199,18 @@ impl Conic {
             } else {
                 let half = h2.sqrt();
                 let (u1, u2) = (centre - half, centre + half);
-                let frac = |u: f64| (u - (u as i64) as f64).abs();
-                let near = |u: f64| !(1e-6..=1.0 - 1e-6).contains(&frac(u));
-                if !(centre.abs() < 1e5 && half < 1e5) || near(u1) || near(u2) {
+                // The nearest integer by the round-to-nearest of adding 1.5 * 2^52 (exact for
+                // |u| < 2^51; here |u| < 2e5): no float-to-int conversion on the way, whose
+                // saturation checks and latency were this loop's cost (floor is a library call
+                // without SSE4.1 on x86-64).
+                const ROUND: f64 = 6_755_399_441_055_744.0;
+                let nearest = |u: f64| (u + ROUND) - ROUND;
+                let (n1, n2) = (nearest(u1), nearest(u2));
+                if !(centre.abs() < 1e5 && half < 1e5) || (u1 - n1).abs() < 1e-6 || (u2 - n2).abs() < 1e-6 {
                     self.row_span(row).map(|s| (s.first_col, s.last_col))
                 } else {
-                    // Truncation instead of floor (a library call without SSE4.1 on x86-64).
-                    let floor = |u: f64| {
-                        let t = u as i64;
-                        (if (t as f64) > u { t - 1 } else { t }) as i32
-                    };
-                    let (first, last) = (floor(u1) + 1, floor(u2));
+                    let floor = |u: f64, n: f64| (if n > u { n - 1.0 } else { n }) as i32;
+                    let (first, last) = (floor(u1, n1) + 1, floor(u2, n2));
                     (first <= last).then_some((first, last))
                 }
             };
