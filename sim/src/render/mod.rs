@@ -52,9 +52,10 @@ struct CameraView {
     /// Unit direction from the light to the surface point, and the distance.
     from_light: Vec<[f32; 4]>,
     /// The pixels of each light cell: cell `c` holds `cell_pixels[cell_start[c]..cell_start[c + 1]]`
-    /// (in pixel order), so the booth pass visits only the cells a shadow can fall in.
+    /// (in pixel order, as `(x, y)`: no division per pixel), so the booth pass visits only the
+    /// cells a shadow can fall in.
     cell_start: Vec<u32>,
-    cell_pixels: Vec<u32>,
+    cell_pixels: Vec<[u16; 2]>,
 }
 
 /// Side of the square tiles the person's parts are binned into, pixels.
@@ -363,17 +364,18 @@ impl CameraView {
             view.cell_start[c + 1] += view.cell_start[c];
         }
         let mut next = view.cell_start.clone();
-        view.cell_pixels = vec![0; n];
+        view.cell_pixels = vec![[0; 2]; n];
         for (idx, &c) in view.light_cell.iter().enumerate() {
             let slot = &mut next[usize::from(c)];
-            view.cell_pixels[*slot as usize] = idx as u32;
+            // Cameras are at most MAX_FRAME_SIDE (8192) pixels a side (the booth check).
+            view.cell_pixels[*slot as usize] = [(idx % width) as u16, (idx / width) as u16];
             *slot += 1;
         }
         view
     }
 
     /// The pixels of light cell `cell`.
-    fn cell_pixels(&self, cell: usize) -> &[u32] {
+    fn cell_pixels(&self, cell: usize) -> &[[u16; 2]] {
         &self.cell_pixels[self.cell_start[cell] as usize..self.cell_start[cell + 1] as usize]
     }
 

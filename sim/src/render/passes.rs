@@ -208,20 +208,20 @@ impl Renderer {
         if adaptive {
             shade_by.clear();
             shade_by.resize(w * h, NO_PART);
-            for &idx in live() {
-                let idx = idx as usize;
-                let (x, y) = (idx % w, idx / w);
+            for &[x, y] in live() {
+                let (x, y) = (usize::from(x), usize::from(y));
+                let idx = y * w + x;
                 if x & 1 == 0 && y & 1 == 0 && hit[idx] == NO_PART {
                     shade_by[idx] = Self::shadow_at(view, seen, shadow_cells, idx, stats);
                 }
             }
         }
-        for &idx in live() {
-            let idx = idx as usize;
+        for &[x, y] in live() {
+            let (x, y) = (usize::from(x), usize::from(y));
+            let idx = y * w + x;
             if hit[idx] != NO_PART {
                 continue;
             }
-            let (x, y) = (idx % w, idx / w);
             let by = if !adaptive {
                 Self::shadow_at(view, seen, shadow_cells, idx, stats)
             } else if x & 1 == 0 && y & 1 == 0 {
