@@ -8,9 +8,9 @@ use ww_camera_agent::pipeline::{Pipeline, Ring};
 use ww_camera_agent::plugin::{Limits, PluginEngine, PluginError, shipped};
 use ww_camera_agent::service::ScoringService;
 use ww_model::config::Booth;
-use ww_model::wire::{FrameSelector, RawFrame, ScoreMode, ScoreReply, ScoreRequest, WireEllipsoid};
+use ww_model::wire::{RawFrame, ScoreReply};
 use ww_scoring::Scorer;
-use ww_tracker::tracker::{CameraReply, Round, Transport};
+use ww_tracker::tracker::{CameraReply, Particles, Round, Transport};
 
 /// One camera's agent, in process.
 #[derive(Debug)]
@@ -89,19 +89,10 @@ impl LocalAgents {
 }
 
 impl Transport for LocalAgents {
-    fn round(
-        &mut self,
-        frame: u64,
-        mode: ScoreMode,
-        shared: &[WireEllipsoid],
-        parts_per_particle: u16,
-        ellipsoids: &[WireEllipsoid],
-    ) -> Round {
+    fn round(&mut self, frame: u64, particles: Particles<'_>) -> Round {
         let id = self.next_id;
         self.next_id += 1;
-        let bytes = ScoreRequest::new(id, FrameSelector::Index(frame), mode, parts_per_particle, ellipsoids.to_vec())
-            .with_shared(shared.to_vec())
-            .encode();
+        let bytes = particles.request(id, frame).encode();
         let muted = self.muted.clone();
         let replies: Vec<(String, std::thread::Result<ScoreReply>)> = std::thread::scope(|s| {
             let handles: Vec<_> = self

@@ -10,7 +10,7 @@ use ww_model::body::{
 use ww_model::camera::PinholeCamera;
 use ww_model::config::{Booth, LikelihoodConfig, Scheme, TrackerConfig, TransitionConfig, WholeEstimate};
 use ww_model::quadric::Ellipsoid;
-use ww_model::wire::{PartCounts, ScoreMode, Scores, WireEllipsoid};
+use ww_model::wire::{FrameSelector, PartCounts, ScoreMode, ScoreRequest, Scores, WireEllipsoid};
 
 use crate::filter::{Estimate, Filter, Regime};
 use crate::lengths::Lengths;
@@ -35,19 +35,44 @@ pub struct Round {
     pub missing: Vec<(String, String)>,
 }
 
+/// What one round scores: `ellipsoids`, `parts_per_particle` a particle, each particle led by
+/// the `shared` ones (whole-body mode only), which get no counts.
+#[derive(Debug, Clone, Copy)]
+pub struct Particles<'a> {
+    /// How the parts of a particle are scored.
+    pub mode: ScoreMode,
+    /// The parts every particle starts with.
+    pub shared: &'a [WireEllipsoid],
+    /// Each particle's own parts.
+    pub parts_per_particle: u16,
+    /// The particles' own parts, particle by particle.
+    pub ellipsoids: &'a [WireEllipsoid],
+}
+
+impl<'a> Particles<'a> {
+    /// Each part scored on its own.
+    pub fn parts(parts_per_particle: u16, ellipsoids: &'a [WireEllipsoid]) -> Self {
+        Self { mode: ScoreMode::Parts, shared: &[], parts_per_particle, ellipsoids }
+    }
+
+    /// A particle's parts scored together, after `shared`.
+    pub fn whole(shared: &'a [WireEllipsoid], parts_per_particle: u16, ellipsoids: &'a [WireEllipsoid]) -> Self {
+        Self { mode: ScoreMode::WholeBody, shared, parts_per_particle, ellipsoids }
+    }
+
+    /// The scoring request `id` for frame `frame`.
+    pub fn request(&self, id: u64, frame: u64) -> ScoreRequest {
+        let ellipsoids = self.ellipsoids.to_vec();
+        ScoreRequest::new(id, FrameSelector::Index(frame), self.mode, self.parts_per_particle, ellipsoids)
+            .with_shared(self.shared.to_vec())
+    }
+}
+
 /// How the tracker reaches the cameras.
 pub trait Transport {
-    /// Scores `ellipsoids` (`parts_per_particle` per particle, each led by the `shared` ones,
-    /// which get no counts; whole-body mode only) against frame `frame` in every camera that
-    /// answers before the round's deadline.
-    fn round(
-        &mut self,
-        frame: u64,
-        mode: ScoreMode,
-        shared: &[WireEllipsoid],
-        parts_per_particle: u16,
-        ellipsoids: &[WireEllipsoid],
-    ) -> Round;
+    /// Scores `particles` against frame `frame` in every camera that answers before the
+    /// round's deadline.
+    fn round(&mut self, frame: u64, particles: Particles<'_>) -> Round;
 }
 
 /// Which filters are tracking.
@@ -285,7 +310,7 @@ impl Tracker {
             self.ellipsoids.push((&torso.shoulders_part(&dims)).into());
             self.ellipsoids.push((&torso.above_head_part(&dims)).into());
         }
-        let round = transport.round(frame, ScoreMode::Parts, &[], ROOT_PARTS as u16, &self.ellipsoids);
+        let round = transport.round(frame, Particles::parts(ROOT_PARTS as u16, &self.ellipsoids));
         self.log.note(&round);
         let (pooled, above) = (&mut self.pooled, &mut self.above);
         let side = self.side_cameras.as_deref();
@@ -311,7 +336,7 @@ impl Tracker {
         }
         push_hypotheses(&mut self.ellipsoids, &torso, &dims, &self.shoulders, &self.elbows);
         let shared = torso_parts(&torso, &dims);
-        let round = transport.round(frame, ScoreMode::WholeBody, &shared, ARM_PARTS as u16, &self.ellipsoids);
+        let round = transport.round(frame, Particles::whole(&shared, ARM_PARTS as u16, &self.ellipsoids));
         self.log.note(&round);
         pool_arms(&round, self.ellipsoids.len() / ARM_PARTS, &mut self.pooled);
         let blocks = [self.shoulders[0].particles().len(), self.shoulders[1].particles().len()];
@@ -341,7 +366,7 @@ impl Tracker {
             }
         }
         let shared = torso_parts(&torso, &dims);
-        let round = transport.round(frame, ScoreMode::WholeBody, &shared, ARM_PARTS as u16, &self.ellipsoids);
+        let round = transport.round(frame, Particles::whole(&shared, ARM_PARTS as u16, &self.ellipsoids));
         self.log.note(&round);
         pool_arms(&round, self.ellipsoids.len() / ARM_PARTS, &mut self.pooled);
         let blocks = [
@@ -422,7 +447,7 @@ impl Tracker {
                 self.ellipsoids.push(WireEllipsoid::from(e as &Ellipsoid));
             }
         }
-        let round = transport.round(frame, ScoreMode::WholeBody, &[], 6, &self.ellipsoids);
+        let round = transport.round(frame, Particles::whole(&[], 6, &self.ellipsoids));
         self.log.note(&round);
         let n = whole.particles().len();
         pool(&round, 6, n, &mut self.pooled);

@@ -7,11 +7,11 @@ use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use ww_model::keys::Keys;
-use ww_model::wire::{FrameSelector, ScoreMode, ScoreReply, ScoreRequest, WireEllipsoid};
+use ww_model::wire::ScoreReply;
 use zenoh::query::{ConsolidationMode, QueryTarget};
 use zenoh::{Session, Wait};
 
-use crate::tracker::{CameraReply, Round, Transport};
+use crate::tracker::{CameraReply, Particles, Round, Transport};
 
 /// The cameras whose agents are alive (kept up to date by a liveliness subscriber).
 pub type LiveCameras = Arc<Mutex<BTreeSet<String>>>;
@@ -34,18 +34,10 @@ impl ZenohTransport {
 }
 
 impl Transport for ZenohTransport {
-    fn round(
-        &mut self,
-        frame: u64,
-        mode: ScoreMode,
-        shared: &[WireEllipsoid],
-        parts_per_particle: u16,
-        ellipsoids: &[WireEllipsoid],
-    ) -> Round {
+    fn round(&mut self, frame: u64, particles: Particles<'_>) -> Round {
         let id = self.next_id;
         self.next_id += 1;
-        let req = ScoreRequest::new(id, FrameSelector::Index(frame), mode, parts_per_particle, ellipsoids.to_vec())
-            .with_shared(shared.to_vec());
+        let req = particles.request(id, frame);
         let mut round = Round::default();
         let live: BTreeSet<String> = self.live.lock().unwrap_or_else(|e| e.into_inner()).clone();
         let replies = match self
