@@ -117,11 +117,8 @@ impl SharedParts {
         self.union_total = BodyCounts::default();
         for y in rows {
             row_union(shared, y, w, runs);
-            let mut row = BodyCounts::default();
-            add_union(maps, y, runs, &mut row);
+            add_union(maps, y, runs, &mut self.union_total);
             self.union.push_row(runs);
-            self.union_total.union_inside += row.union_inside;
-            self.union_total.union_feature += row.union_feature;
         }
     }
 

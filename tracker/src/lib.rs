@@ -3,8 +3,9 @@
 //! [`tracker::Tracker`] runs the decomposed scheme (root, then both shoulders, then both
 //! elbows, one scoring round each) or the whole-body scheme, over SISR particle
 //! [`filter::Filter`]s on the [`spaces`]; the [`likelihood`] turns the cameras' pooled counts
-//! into scores; [`lengths`] measures the user online. The network side ([`node`],
-//! [`transport`]) is separate, so the logic runs the same against in-process agents.
+//! into scores; [`lengths`] measures the user online. Each [`round`] of scoring goes through a
+//! transport; the network side ([`node`], [`transport`]) is separate, so the logic runs the same
+//! against in-process agents.
 
 pub mod filter;
 pub mod lengths;
@@ -12,6 +13,7 @@ pub mod likelihood;
 pub mod node;
 pub mod output;
 pub mod particles;
+pub mod round;
 pub mod smoothing;
 pub mod spaces;
 pub mod tracker;

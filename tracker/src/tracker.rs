@@ -10,70 +10,14 @@ use ww_model::body::{
 use ww_model::camera::PinholeCamera;
 use ww_model::config::{Booth, LikelihoodConfig, Scheme, TrackerConfig, TransitionConfig, WholeEstimate};
 use ww_model::quadric::Ellipsoid;
-use ww_model::wire::{FrameSelector, PartCounts, ScoreMode, ScoreRequest, Scores, WireEllipsoid};
+use ww_model::wire::{PartCounts, WireEllipsoid};
+
+pub use crate::round::{CameraReply, Particles, Round, Transport};
 
 use crate::filter::{Estimate, Filter, Regime};
 use crate::lengths::Lengths;
 use crate::likelihood::Pooled;
 use crate::spaces::{LEAN_RANGE_RAD, PoseSpace, Root, RootBounds, RootSpace, SwingSpace};
-
-/// One camera's answer to a round.
-#[derive(Debug, Clone, PartialEq)]
-pub struct CameraReply {
-    /// The camera.
-    pub camera: String,
-    /// Its scores.
-    pub scores: Scores,
-}
-
-/// The answers of one scoring round.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct Round {
-    /// Cameras that answered in time.
-    pub replies: Vec<CameraReply>,
-    /// Cameras that did not (left out of this round), with why.
-    pub missing: Vec<(String, String)>,
-}
-
-/// What one round scores: `ellipsoids`, `parts_per_particle` a particle, each particle led by
-/// the `shared` ones (whole-body mode only), which get no counts.
-#[derive(Debug, Clone, Copy)]
-pub struct Particles<'a> {
-    /// How the parts of a particle are scored.
-    pub mode: ScoreMode,
-    /// The parts every particle starts with.
-    pub shared: &'a [WireEllipsoid],
-    /// Each particle's own parts.
-    pub parts_per_particle: u16,
-    /// The particles' own parts, particle by particle.
-    pub ellipsoids: &'a [WireEllipsoid],
-}
-
-impl<'a> Particles<'a> {
-    /// Each part scored on its own.
-    pub fn parts(parts_per_particle: u16, ellipsoids: &'a [WireEllipsoid]) -> Self {
-        Self { mode: ScoreMode::Parts, shared: &[], parts_per_particle, ellipsoids }
-    }
-
-    /// A particle's parts scored together, after `shared`.
-    pub fn whole(shared: &'a [WireEllipsoid], parts_per_particle: u16, ellipsoids: &'a [WireEllipsoid]) -> Self {
-        Self { mode: ScoreMode::WholeBody, shared, parts_per_particle, ellipsoids }
-    }
-
-    /// The scoring request `id` for frame `frame`.
-    pub fn request(&self, id: u64, frame: u64) -> ScoreRequest {
-        let ellipsoids = self.ellipsoids.to_vec();
-        ScoreRequest::new(id, FrameSelector::Index(frame), self.mode, self.parts_per_particle, ellipsoids)
-            .with_shared(self.shared.to_vec())
-    }
-}
-
-/// How the tracker reaches the cameras.
-pub trait Transport {
-    /// Scores `particles` against frame `frame` in every camera that answers before the
-    /// round's deadline.
-    fn round(&mut self, frame: u64, particles: Particles<'_>) -> Round;
-}
 
 /// Which filters are tracking.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
@@ -712,6 +656,7 @@ fn forearm_clear_of_torso(joints: &Joints, torso: &TorsoFrame, dims: &BodyDims, 
 mod tests {
     use super::*;
     use crate::likelihood::tests::counts as part;
+    use ww_model::wire::Scores;
 
     #[test]
     fn feature_above_the_head_lowers_a_root_score() {

@@ -154,12 +154,6 @@ impl Conic {
         (first_col <= last_col).then_some(RowSpan { row, first_col, last_col })
     }
 
-    /// The rows in `0..height` the ellipse covers with [`Self::row_span_fast`].
-    pub fn row_spans_fast(&self, height: u32) -> impl Iterator<Item = RowSpan> + '_ {
-        let (lo, hi) = clipped_range(self.row_extent(), height);
-        (lo..hi).filter_map(move |row| self.row_span_fast(row))
-    }
-
     /// The spans of [`Self::row_spans`] (the same pixels) as `(first_col, last_col)` into `out`
     /// (cleared), one entry per row from the returned first row to the last non-empty one, an
     /// empty row between as `(1, 0)`; `out` stays empty when no row is covered.

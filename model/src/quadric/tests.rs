@@ -136,7 +136,7 @@ fn row_and_column_spans_hold_exactly_the_per_pixel_inside_set() {
                 }
             }
             assert_eq!(by_rows, reference, "{}: row spans", cam.name);
-            let fast: Vec<RowSpan> = conic.row_spans_fast(480).collect();
+            let fast = bulk_spans(&conic, 480, &mut Vec::new());
             assert_eq!(fast, conic.row_spans(480).collect::<Vec<_>>(), "{}: fast row spans", cam.name);
             assert_eq!(by_cols, reference, "{}: column spans", cam.name);
         }
@@ -179,13 +179,23 @@ fn conic_centre_is_near_the_projected_centre_of_a_sphere() {
     }
 }
 
+/// [`Conic::row_spans_into`]'s non-empty rows as spans (`spans` is its buffer).
+fn bulk_spans(conic: &Conic, height: u32, spans: &mut Vec<(i32, i32)>) -> Vec<RowSpan> {
+    let top = conic.row_spans_into(height, spans);
+    (top..)
+        .zip(spans.iter())
+        .filter(|(_, s)| s.0 <= s.1)
+        .map(|(row, &(first_col, last_col))| RowSpan { row, first_col, last_col })
+        .collect()
+}
+
 #[test]
 fn bulk_row_spans_are_the_checked_row_spans() {
     // Small, large and far parts at both working sizes, thousands of them: the bulk sweep must
     // give exactly the per-pixel checked spans, row for row.
     let mut rng = Rng::new(5);
     let mut spans = Vec::new();
-    let (mut rows, mut fallback_rows) = (0usize, 0usize);
+    let (mut rows, mut disagreeing) = (0usize, 0usize);
     for (width, height, focal_scale) in [(320, 240, 0.46), (640, 480, 0.8)] {
         let view = UndistortedView { width_px: width, height_px: height, focal_scale };
         for cam in cameras() {
@@ -199,20 +209,15 @@ fn bulk_row_spans_are_the_checked_row_spans() {
                     e.centre_mm += DVec3::new(rng.range(-1500.0, 1500.0), rng.range(-800.0, 800.0), 0.0);
                 }
                 let Ok(conic) = e.quadric().outline_conic(&pinhole) else { continue };
-                let top = conic.row_spans_into(height, &mut spans);
+                let got = bulk_spans(&conic, height, &mut spans);
                 let want: Vec<RowSpan> = conic.row_spans(height).collect();
-                let got: Vec<RowSpan> = (top..)
-                    .zip(&spans)
-                    .filter(|(_, s)| s.0 <= s.1)
-                    .map(|(row, &(first_col, last_col))| RowSpan { row, first_col, last_col })
-                    .collect();
                 assert_eq!(got, want, "{}: {e:?}", cam.name);
                 assert!(spans.first().is_none_or(|s| s.0 <= s.1) && spans.last().is_none_or(|s| s.0 <= s.1));
                 rows += want.len();
-                fallback_rows += want.iter().filter(|s| conic.row_span_fast(s.row) != Some(**s)).count();
+                disagreeing += want.iter().filter(|s| conic.row_span_fast(s.row) != Some(**s)).count();
             }
         }
     }
     assert!(rows > 200_000, "{rows} rows compared");
-    assert_eq!(fallback_rows, 0, "row_span_fast must agree too");
+    assert_eq!(disagreeing, 0, "row_span_fast must agree too");
 }

@@ -200,7 +200,7 @@ impl Renderer {
         Self::bin_parts(view, prims, scratch);
         self.trace_person(view, prims, adaptive, scratch, out, &mut stats);
         stats.person = scratch.hit.iter().filter(|&&h| h != passes::NO_PART).count();
-        self.fill_booth(view, prims, adaptive, scratch, out, &mut stats);
+        self.shade_booth(view, prims, adaptive, scratch, out, &mut stats);
         self.sensor(camera, frame, out);
         stats
     }

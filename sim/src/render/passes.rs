@@ -1,5 +1,5 @@
-//! The per-frame passes over a camera's pixels: the person traced against its parts, then the
-//! booth filled in, lit or in the person's shadow.
+//! The per-frame passes over a camera's pixels (over the lit booth): the person traced against
+//! its parts, then the booth's pixels in the person's shadow darkened.
 //!
 //! Two ways, the same shapes and shading. The exact passes test every pixel against every part
 //! its tile can hold (and every booth pixel against every part that can shade it): the
@@ -187,7 +187,7 @@ impl Renderer {
     /// Darkens the booth pixels in the person's shadow (`out` holds the lit booth and the
     /// person). Only the light cells a part can shade are visited, pixel by pixel as the
     /// reference did over the whole frame: the same pixels, the same tests.
-    pub(super) fn fill_booth(
+    pub(super) fn shade_booth(
         &self,
         view: &CameraView,
         prims: &[Primitive],

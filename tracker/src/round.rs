@@ -1,0 +1,63 @@
+//! A scoring round: what it scores ([`Particles`]), what came back ([`Round`]), and the
+//! [`Transport`] that runs it against the cameras (Zenoh agents, in-process agents in
+//! `ww eval`, or a test double).
+
+use ww_model::wire::{FrameSelector, ScoreMode, ScoreRequest, Scores, WireEllipsoid};
+
+/// One camera's answer to a round.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CameraReply {
+    /// The camera.
+    pub camera: String,
+    /// Its scores.
+    pub scores: Scores,
+}
+
+/// The answers of one scoring round.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Round {
+    /// Cameras that answered in time.
+    pub replies: Vec<CameraReply>,
+    /// Cameras that did not (left out of this round), with why.
+    pub missing: Vec<(String, String)>,
+}
+
+/// What one round scores: `ellipsoids`, `parts_per_particle` a particle, each particle led by
+/// the `shared` ones (whole-body mode only), which get no counts.
+#[derive(Debug, Clone, Copy)]
+pub struct Particles<'a> {
+    /// How the parts of a particle are scored.
+    pub mode: ScoreMode,
+    /// The parts every particle starts with.
+    pub shared: &'a [WireEllipsoid],
+    /// Each particle's own parts.
+    pub parts_per_particle: u16,
+    /// The particles' own parts, particle by particle.
+    pub ellipsoids: &'a [WireEllipsoid],
+}
+
+impl<'a> Particles<'a> {
+    /// Each part scored on its own.
+    pub fn parts(parts_per_particle: u16, ellipsoids: &'a [WireEllipsoid]) -> Self {
+        Self { mode: ScoreMode::Parts, shared: &[], parts_per_particle, ellipsoids }
+    }
+
+    /// A particle's parts scored together, after `shared`.
+    pub fn whole(shared: &'a [WireEllipsoid], parts_per_particle: u16, ellipsoids: &'a [WireEllipsoid]) -> Self {
+        Self { mode: ScoreMode::WholeBody, shared, parts_per_particle, ellipsoids }
+    }
+
+    /// The scoring request `id` for frame `frame`.
+    pub fn request(&self, id: u64, frame: u64) -> ScoreRequest {
+        let ellipsoids = self.ellipsoids.to_vec();
+        ScoreRequest::new(id, FrameSelector::Index(frame), self.mode, self.parts_per_particle, ellipsoids)
+            .with_shared(self.shared.to_vec())
+    }
+}
+
+/// How the tracker reaches the cameras.
+pub trait Transport {
+    /// Scores `particles` against frame `frame` in every camera that answers before the
+    /// round's deadline.
+    fn round(&mut self, frame: u64, particles: Particles<'_>) -> Round;
+}
