@@ -236,6 +236,106 @@ impl Space for SwingSpace {
     }
 }
 
+/// A shoulder: the upper arm's swing and the shoulder joint's offset from the model's place.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Shoulder {
+    /// Torso frame -> upper-arm frame.
+    pub swing: DQuat,
+    /// The joint's offset in the leaning torso frame, mm ([`ww_model::body::ArmPose`]).
+    pub offset_mm: DVec3,
+}
+
+/// How far a shoulder joint may move off the model's place (torso frame, mm, each way):
+/// sideways, up and down, forward and back. The shoulder girdle gives some 10 cm forward and
+/// back and up; a torso turned 30 degrees more than the root's moves a shoulder joint by about
+/// 10 cm forward or back.
+pub const SHOULDER_OFFSET_MAX_MM: DVec3 = DVec3::new(40.0, 60.0, 130.0);
+
+/// Spread of the offset drawn around a searching estimate, mm.
+const SHOULDER_OFFSET_NEAR_MM: f64 = 25.0;
+
+/// A shoulder's swing within its limits and, when `offset` is on, its joint's offset.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ShoulderSpace {
+    /// The swing's space.
+    pub swing: SwingSpace,
+    /// Whether the joint may move; off, the offset stays zero and the random numbers drawn are
+    /// the swing's alone (the thesis's fixed shoulder).
+    pub offset: bool,
+}
+
+impl ShoulderSpace {
+    fn offset_noise(&self, sigma_mm: f64, rng: &mut Rng) -> DVec3 {
+        if self.offset { gaussian3(rng) * sigma_mm } else { DVec3::ZERO }
+    }
+
+    fn clamp_offset(&self, o: DVec3) -> DVec3 {
+        if self.offset { o.clamp(-SHOULDER_OFFSET_MAX_MM, SHOULDER_OFFSET_MAX_MM) } else { DVec3::ZERO }
+    }
+}
+
+impl Space for ShoulderSpace {
+    type State = Shoulder;
+    /// The swing's motion: the joint's place has no velocity (below).
+    type Motion = DQuat;
+
+    fn still(&self) -> DQuat {
+        DQuat::IDENTITY
+    }
+
+    fn random(&self, rng: &mut Rng) -> Shoulder {
+        Shoulder { swing: self.swing.random(rng), offset_mm: DVec3::ZERO }
+    }
+
+    /// An explorer swings anywhere from the estimate's joint: the joint's place is the slow
+    /// part of an arm, its swing the fast one.
+    fn explore(&self, estimate: &Shoulder, rng: &mut Rng) -> Shoulder {
+        Shoulder { swing: self.swing.random(rng), offset_mm: estimate.offset_mm }
+    }
+
+    fn near(&self, around: &Shoulder, rng: &mut Rng) -> Shoulder {
+        let swing = self.swing.near(&around.swing, rng);
+        let offset = around.offset_mm + self.offset_noise(SHOULDER_OFFSET_NEAR_MM, rng);
+        Shoulder { swing, offset_mm: self.clamp_offset(offset) }
+    }
+
+    fn propagate(&self, s: &Shoulder, own: &DQuat, parent: &DQuat, t: &TransitionConfig, rng: &mut Rng) -> Shoulder {
+        let swing = self.swing.propagate(&s.swing, own, parent, t, rng);
+        if !self.offset {
+            return Shoulder { swing, offset_mm: DVec3::ZERO };
+        }
+        // No velocity: the joint's place is seen only through its arm, and its own motion
+        // amplified the drift. The pull back keeps a place the arm does not hold near the model's.
+        let kept = s.offset_mm * (1.0 - t.shoulder_offset_return);
+        let offset = kept + self.offset_noise(t.shoulder_offset_diffusion_mm, rng);
+        Shoulder { swing, offset_mm: self.clamp_offset(offset) }
+    }
+
+    fn motion(&self, from: &Shoulder, to: &Shoulder) -> DQuat {
+        self.swing.motion(&from.swing, &to.swing)
+    }
+
+    fn distance(&self, a: &Shoulder, b: &Shoulder) -> f64 {
+        // 50 mm of the joint's place weighs as much as 10 degrees of swing.
+        self.swing.distance(&a.swing, &b.swing) + a.offset_mm.distance(b.offset_mm) / 290.0
+    }
+
+    fn cluster_radius(&self) -> f64 {
+        self.swing.cluster_radius()
+    }
+
+    fn mean(&self, states: &[Shoulder], weights: &[f64], members: &[usize]) -> Shoulder {
+        let swings: Vec<DQuat> = states.iter().map(|s| s.swing).collect();
+        let (mut offset, mut sum) = (DVec3::ZERO, 0.0);
+        for &i in members {
+            offset += states[i].offset_mm * weights[i];
+            sum += weights[i];
+        }
+        let offset_mm = if sum > 0.0 { offset / sum } else { DVec3::ZERO };
+        Shoulder { swing: mean_swing(&swings, weights, members), offset_mm }
+    }
+}
+
 /// Weighted mean of swings: sign-aligned quaternion average, normalised, twist removed.
 fn mean_swing(states: &[DQuat], weights: &[f64], members: &[usize]) -> DQuat {
     let Some(&first) = members.first() else { return DQuat::IDENTITY };
@@ -289,8 +389,8 @@ fn pose_from(root: Root, j: [DQuat; 4]) -> UpperBodyPose {
         head_mm: root.head_mm,
         torso_yaw_rad: root.yaw_rad,
         torso_lean_rad: root.lean_rad,
-        left: ArmPose { shoulder: j[0], elbow: j[2] },
-        right: ArmPose { shoulder: j[1], elbow: j[3] },
+        left: ArmPose { shoulder: j[0], elbow: j[2], shoulder_offset_mm: DVec3::ZERO },
+        right: ArmPose { shoulder: j[1], elbow: j[3], shoulder_offset_mm: DVec3::ZERO },
     }
 }
 
@@ -367,5 +467,68 @@ impl Space for PoseSpace {
             mean_swing(&qs, weights, members)
         };
         pose_from(root, [joint(0), joint(1), joint(2), joint(3)])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use ww_model::body::JointLimitsConfig;
+
+    use super::*;
+
+    fn spaces(offset: bool) -> (SwingSpace, ShoulderSpace) {
+        let limits = JointLimits::from_config(&JointLimitsConfig::default()).unwrap();
+        let swing = SwingSpace { limit: limits.left_shoulder, rest: Side::Left.rest_direction() };
+        (swing, ShoulderSpace { swing, offset })
+    }
+
+    #[test]
+    fn a_fixed_shoulder_draws_the_swings_random_numbers_and_stays_in_place() {
+        let (swing, shoulder) = spaces(false);
+        let t = TransitionConfig::default();
+        let (mut a, mut b) = (Rng::new(7), Rng::new(7));
+        let (mut q, mut s) = (swing.random(&mut a), shoulder.random(&mut b));
+        assert_eq!(q, s.swing);
+        let turn = DQuat::from_rotation_y(0.1);
+        for _ in 0..50 {
+            q = swing.propagate(&q, &turn, &DQuat::IDENTITY, &t, &mut a);
+            s = shoulder.propagate(&s, &turn, &shoulder.still(), &t, &mut b);
+            assert_eq!(q, s.swing);
+            assert_eq!(s.offset_mm, DVec3::ZERO);
+            q = swing.near(&q, &mut a);
+            s = shoulder.near(&s, &mut b);
+            assert_eq!((q, s.offset_mm), (s.swing, DVec3::ZERO));
+        }
+    }
+
+    #[test]
+    fn a_free_shoulder_wanders_within_its_bounds_and_returns_to_the_models_place() {
+        let (_, shoulder) = spaces(true);
+        let t = TransitionConfig::default();
+        let mut rng = Rng::new(3);
+        let still = shoulder.still();
+        // A wide diffusion reaches the bounds and stays inside them.
+        let wide = TransitionConfig { shoulder_offset_diffusion_mm: 200.0, ..t };
+        let mut s = Shoulder { swing: DQuat::IDENTITY, offset_mm: DVec3::ZERO };
+        let mut reached = DVec3::ZERO;
+        for _ in 0..200 {
+            s = shoulder.propagate(&s, &still, &still, &wide, &mut rng);
+            assert!(s.offset_mm.abs().cmple(SHOULDER_OFFSET_MAX_MM).all(), "{:?}", s.offset_mm);
+            reached = reached.max(s.offset_mm.abs());
+        }
+        assert_eq!(reached, SHOULDER_OFFSET_MAX_MM);
+        // Unheld by any score, a joint pushed 120 mm forward comes back within a second.
+        let mut s = Shoulder { swing: DQuat::IDENTITY, offset_mm: DVec3::new(0.0, 0.0, -120.0) };
+        for _ in 0..30 {
+            s = shoulder.propagate(&s, &still, &still, &t, &mut rng);
+        }
+        assert!(s.offset_mm.length() < 50.0, "{:?}", s.offset_mm);
+        // The weighted mean of two joints' places, and their distance counts.
+        let a = Shoulder { swing: DQuat::IDENTITY, offset_mm: DVec3::new(0.0, 0.0, 90.0) };
+        let b = Shoulder { swing: DQuat::IDENTITY, offset_mm: DVec3::ZERO };
+        let m = shoulder.mean(&[a, b], &[1.0, 2.0], &[0, 1]);
+        assert!((m.offset_mm.z - 30.0).abs() < 1e-9);
+        assert!(shoulder.distance(&a, &b) > shoulder.cluster_radius());
     }
 }

@@ -17,7 +17,7 @@ pub use crate::round::{CameraReply, Particles, Round, Transport};
 use crate::filter::{Estimate, Filter, Regime};
 use crate::lengths::Lengths;
 use crate::likelihood::Pooled;
-use crate::spaces::{LEAN_RANGE_RAD, PoseSpace, Root, RootBounds, RootSpace, SwingSpace};
+use crate::spaces::{LEAN_RANGE_RAD, PoseSpace, Root, RootBounds, RootSpace, Shoulder, ShoulderSpace, SwingSpace};
 
 /// Which filters are tracking.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
@@ -65,7 +65,7 @@ pub struct Tracker {
     cfg: TrackerConfig,
     proportions: Proportions,
     root: Filter<RootSpace>,
-    shoulders: [Filter<SwingSpace>; 2],
+    shoulders: [Filter<ShoulderSpace>; 2],
     elbows: [Filter<SwingSpace>; 2],
     whole: Option<Filter<PoseSpace>>,
     lengths: Lengths,
@@ -112,6 +112,17 @@ fn out_of_view_scores_nothing(views: &[PinholeCamera], heads: impl Iterator<Item
 
 fn swing_filter(limit: ww_model::body::SwingLimit, side: Side, n: usize, seed: u64) -> Filter<SwingSpace> {
     Filter::new(SwingSpace { limit, rest: side.rest_direction() }, n, seed, Estimate::Cluster)
+}
+
+fn shoulder_filter(
+    limit: ww_model::body::SwingLimit,
+    side: Side,
+    offset: bool,
+    n: usize,
+    seed: u64,
+) -> Filter<ShoulderSpace> {
+    let swing = SwingSpace { limit, rest: side.rest_direction() };
+    Filter::new(ShoulderSpace { swing, offset }, n, seed, Estimate::Cluster)
 }
 
 impl Tracker {
@@ -165,8 +176,8 @@ impl Tracker {
         Self {
             root,
             shoulders: [
-                swing_filter(limits.left_shoulder, Side::Left, p.shoulder, seed + 1),
-                swing_filter(limits.right_shoulder, Side::Right, p.shoulder, seed + 2),
+                shoulder_filter(limits.left_shoulder, Side::Left, cfg.shoulder_offset, p.shoulder, seed + 1),
+                shoulder_filter(limits.right_shoulder, Side::Right, cfg.shoulder_offset, p.shoulder, seed + 2),
             ],
             elbows: [
                 swing_filter(limits.left_elbow, Side::Left, p.elbow, seed + 3),
@@ -205,7 +216,10 @@ impl Tracker {
     fn filter_losses(&self) -> u32 {
         match &self.whole {
             Some(w) => w.losses,
-            None => self.root.losses + self.shoulders.iter().chain(&self.elbows).map(|f| f.losses).sum::<u32>(),
+            None => {
+                let arms = self.shoulders.iter().map(|f| f.losses).chain(self.elbows.iter().map(|f| f.losses));
+                self.root.losses + arms.sum::<u32>()
+            }
         }
     }
 
@@ -306,7 +320,7 @@ impl Tracker {
             let i = index(side);
             for &scale in lower_candidates {
                 let d = BodyDims { forearm_mm: dims.forearm_mm * scale, hand_mm: dims.hand_mm * scale, ..dims };
-                push_arm(&mut self.ellipsoids, &torso, &d, side, self.shoulders[i].estimate, self.elbows[i].estimate);
+                push_arm(&mut self.ellipsoids, &torso, &d, side, &self.shoulders[i].estimate, self.elbows[i].estimate);
             }
         }
         let shared = torso_parts(&torso, &dims);
@@ -343,8 +357,8 @@ impl Tracker {
             head_mm,
             torso_yaw_rad: yaw_rad,
             torso_lean_rad: lean_rad,
-            left: ww_model::body::ArmPose { shoulder: self.shoulders[0].estimate, elbow: self.elbows[0].estimate },
-            right: ww_model::body::ArmPose { shoulder: self.shoulders[1].estimate, elbow: self.elbows[1].estimate },
+            left: arm_pose(&self.shoulders[0].estimate, self.elbows[0].estimate),
+            right: arm_pose(&self.shoulders[1].estimate, self.elbows[1].estimate),
         };
         let joints = forward(&dims, &pose).joints;
         // Sizes: the height from the head; the forearm from the candidates of the arms whose
@@ -352,7 +366,8 @@ impl Tracker {
         // the model does not cover and would drift long), once every filter tracks and moves.
         let clear = [Side::Left, Side::Right].map(|side| forearm_clear_of_torso(&joints, &torso, &dims, side));
         let lower_scores = candidate_scores(&self.pooled[candidates_from..], lower_candidates.len(), clear);
-        let moving = self.shoulders.iter().chain(&self.elbows).all(|f| f.regime == Regime::Tracking);
+        let moving = self.shoulders.iter().all(|f| f.regime == Regime::Tracking)
+            && self.elbows.iter().all(|f| f.regime == Regime::Tracking);
         // The height from confident heads only: a root tracked at a doubtful score is the one
         // that can drift, and the body model's size would follow it.
         let confident = tracking.root && self.root.best_score >= lik.root_acquire_threshold;
@@ -469,16 +484,20 @@ fn torso_parts(torso: &TorsoFrame, dims: &BodyDims) -> [WireEllipsoid; 2] {
     [(&torso.head_part(dims)).into(), (&torso.shoulders_part(dims)).into()]
 }
 
+fn arm_pose(shoulder: &Shoulder, elbow: DQuat) -> ww_model::body::ArmPose {
+    ww_model::body::ArmPose { shoulder: shoulder.swing, elbow, shoulder_offset_mm: shoulder.offset_mm }
+}
+
 /// One arm hypothesis as [`ARM_PARTS`] ellipsoids.
 fn push_arm(
     out: &mut Vec<WireEllipsoid>,
     torso: &TorsoFrame,
     dims: &BodyDims,
     side: Side,
-    shoulder: DQuat,
+    shoulder: &Shoulder,
     elbow: DQuat,
 ) {
-    let upper = upper_arm(torso, dims, side, shoulder);
+    let upper = upper_arm(torso, dims, side, shoulder.swing, shoulder.offset_mm);
     out.push((&upper.part).into());
     out.push((&lower_arm(&upper, dims, side, elbow).part).into());
 }
@@ -488,14 +507,14 @@ fn push_hypotheses(
     out: &mut Vec<WireEllipsoid>,
     torso: &TorsoFrame,
     dims: &BodyDims,
-    shoulders: &[Filter<SwingSpace>; 2],
+    shoulders: &[Filter<ShoulderSpace>; 2],
     elbows: &[Filter<SwingSpace>; 2],
 ) {
     out.clear();
     for side in Side::BOTH {
         let i = index(side);
         for (q, e) in shoulders[i].particles().iter().zip(elbows[i].particles()) {
-            push_arm(out, torso, dims, side, *q, *e);
+            push_arm(out, torso, dims, side, q, *e);
         }
     }
 }

@@ -71,7 +71,11 @@ fn same_shape(path: &str, doc: &Value, real: &Value) -> Result<(), String> {
 
 fn estimate() -> FrameEstimate {
     let dims = BodyDims::from_height(1750.0, &Proportions::default());
-    let arm = ArmPose { shoulder: DQuat::from_rotation_z(0.3), elbow: DQuat::from_rotation_y(0.5) };
+    let arm = ArmPose {
+        shoulder: DQuat::from_rotation_z(0.3),
+        elbow: DQuat::from_rotation_y(0.5),
+        shoulder_offset_mm: DVec3::ZERO,
+    };
     let pose = UpperBodyPose {
         head_mm: DVec3::new(10.0, 1640.0, 30.0),
         torso_yaw_rad: 0.05,

@@ -104,10 +104,12 @@ impl Segment {
     }
 }
 
-/// The upper arm from the shoulder joint with the shoulder's swing (torso frame).
-pub fn upper_arm(torso: &TorsoFrame, dims: &BodyDims, side: Side, shoulder: DQuat) -> Segment {
+/// The upper arm from the shoulder joint (moved by `offset_mm` in the leaning torso frame, see
+/// [`ArmPose::shoulder_offset_mm`](super::ArmPose)) with the shoulder's swing (torso frame).
+pub fn upper_arm(torso: &TorsoFrame, dims: &BodyDims, side: Side, shoulder: DQuat, offset_mm: DVec3) -> Segment {
     let frame = (torso.rotation * shoulder).normalize();
-    Segment::along(torso.shoulder_mm(dims, side), frame, side, dims.upper_arm_mm, dims.upper_arm_width_mm)
+    let start_mm = torso.shoulder_mm(dims, side) + torso.lean_rotation * offset_mm;
+    Segment::along(start_mm, frame, side, dims.upper_arm_mm, dims.upper_arm_width_mm)
 }
 
 /// The lower arm (forearm and hand) from the elbow with the elbow's swing (upper-arm frame).
@@ -274,7 +276,7 @@ pub fn forward(dims: &BodyDims, pose: &UpperBodyPose) -> BodyGeometry {
     let torso = TorsoFrame::new(dims, pose.head_mm, pose.torso_yaw_rad, pose.torso_lean_rad);
     let arm = |side: Side| {
         let a = pose.arm(side);
-        let upper = upper_arm(&torso, dims, side, a.shoulder);
+        let upper = upper_arm(&torso, dims, side, a.shoulder, a.shoulder_offset_mm);
         let lower = lower_arm(&upper, dims, side, a.elbow);
         let (wrist, palm) = wrist_and_palm(&lower, dims);
         (upper, lower, wrist, palm)

@@ -62,6 +62,7 @@ mod tests {
         let arm = |rng: &mut Rng, side| ArmPose {
             shoulder: limits.shoulder(side).sample(rng),
             elbow: limits.elbow(side).sample(rng),
+            shoulder_offset_mm: DVec3::ZERO,
         };
         UpperBodyPose {
             head_mm: DVec3::new(rng.range(-300.0, 300.0), rng.range(1500.0, 1800.0), rng.range(800.0, 1200.0)),

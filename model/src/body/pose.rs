@@ -39,7 +39,8 @@ impl Side {
     }
 }
 
-/// One arm: two swing rotations (no twist about their own rest axis).
+/// One arm: two swing rotations (no twist about their own rest axis), and where its shoulder
+/// joint sits.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ArmPose {
     /// Torso frame -> upper-arm frame; takes the rest direction onto the upper-arm direction.
@@ -47,13 +48,18 @@ pub struct ArmPose {
     /// Upper-arm frame -> forearm frame; takes the rest direction onto the forearm direction
     /// expressed in the upper-arm frame.
     pub elbow: DQuat,
+    /// The shoulder joint's offset from where eq. 20 puts it, in the (leaning) torso frame, mm:
+    /// the give of the shoulder girdle (a punch pushes the shoulder forward). Zero is the
+    /// thesis's model.
+    #[serde(default)]
+    pub shoulder_offset_mm: DVec3,
 }
 
 impl ArmPose {
     /// From swing angles in the joint's frame: components of the rotation vector about the
     /// frame's y and z axes (the table 8 axes), radians.
     pub fn from_swings(shoulder_yz_rad: [f64; 2], elbow_yz_rad: [f64; 2]) -> Self {
-        Self { shoulder: swing(shoulder_yz_rad), elbow: swing(elbow_yz_rad) }
+        Self { shoulder: swing(shoulder_yz_rad), elbow: swing(elbow_yz_rad), shoulder_offset_mm: DVec3::ZERO }
     }
 
     /// The arm hanging straight down, elbow straight.
@@ -72,7 +78,7 @@ impl ArmPose {
         let shoulder = quat::rotation_between(rest, upper_dir);
         let forearm_in_upper = shoulder.inverse() * forearm_dir;
         let elbow = quat::rotation_between(rest, forearm_in_upper);
-        Self { shoulder, elbow }
+        Self { shoulder, elbow, shoulder_offset_mm: DVec3::ZERO }
     }
 }
 

@@ -202,6 +202,12 @@ pub struct TransitionConfig {
     /// its head on the neck, 30 cm off, for the whole run (docs/tracker.md).
     #[serde(default = "default_root_explore")]
     pub root_explore_share: f64,
+    /// Diffusion of a shoulder joint's offset per frame, mm (with `[tracker] shoulder_offset`).
+    #[serde(default = "default_shoulder_offset_diffusion")]
+    pub shoulder_offset_diffusion_mm: f64,
+    /// Share of a shoulder joint's offset taken back toward the model's place per frame.
+    #[serde(default = "default_shoulder_offset_return")]
+    pub shoulder_offset_return: f64,
 }
 
 fn default_lean_diffusion() -> f64 {
@@ -212,6 +218,12 @@ fn default_explore() -> f64 {
 }
 fn default_root_explore() -> f64 {
     0.05
+}
+fn default_shoulder_offset_diffusion() -> f64 {
+    8.0
+}
+fn default_shoulder_offset_return() -> f64 {
+    0.1
 }
 
 impl Default for TransitionConfig {
@@ -225,6 +237,8 @@ impl Default for TransitionConfig {
             lean_diffusion_deg: default_lean_diffusion(),
             explore_share: default_explore(),
             root_explore_share: default_root_explore(),
+            shoulder_offset_diffusion_mm: default_shoulder_offset_diffusion(),
+            shoulder_offset_return: default_shoulder_offset_return(),
         }
     }
 }
@@ -262,6 +276,12 @@ pub struct TrackerConfig {
     /// lean").
     #[serde(default)]
     pub torso_lean: bool,
+    /// Let each shoulder joint move off the model's place (forward and back, up and down, a
+    /// little sideways) with its arm, placed by the arm's scores: the shoulder girdle's give,
+    /// and the torso's turn the root sees only weakly (docs/tracker.md, "Shoulder offsets").
+    /// Off is the thesis's model: the joints fixed to the torso (eq. 20).
+    #[serde(default = "yes")]
+    pub shoulder_offset: bool,
     /// One Euro smoothing of the published points: minimum cutoff, Hz.
     #[serde(default = "default_min_cutoff")]
     pub smoothing_min_cutoff_hz: f64,
@@ -301,6 +321,7 @@ impl Default for TrackerConfig {
             transition: TransitionConfig::default(),
             estimate_lengths: true,
             torso_lean: false,
+            shoulder_offset: true,
             smoothing_min_cutoff_hz: default_min_cutoff(),
             smoothing_beta: default_beta(),
         }

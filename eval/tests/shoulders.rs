@@ -1,0 +1,44 @@
+//! With `[tracker] shoulder_offset`, each arm places its own shoulder joint: on the CMU boxer
+//! (the shipped mocap-punch scenario's first four seconds), who turns the shoulder line by up to
+//! 50 degrees with each punch, the shoulder joints are closer to the truth than with the
+//! thesis's shoulders fixed to the upright torso (62 against 88 mm, median), and the hands no
+//! further off.
+#![allow(clippy::unwrap_used)]
+use std::path::Path;
+
+use glam::DVec3;
+use ww_eval::run::{EvalOptions, EvalRun, evaluate};
+use ww_model::config::Booth;
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// The run's shoulder joints' median error and mean hand error after the first second, mm.
+fn errors(run: &EvalRun) -> (f64, f64) {
+    let settled = &run.errors[30..];
+    let shoulders = settled
+        .iter()
+        .flat_map(|e| e.shoulders_mm.iter().map(|s| DVec3::from(s[0]).distance(DVec3::from(s[1]))))
+        .collect();
+    let hands: Vec<f64> = settled.iter().flat_map(|e| e.hand_cm.iter().map(|cm| cm * 10.0)).collect();
+    (median(shoulders), hands.iter().sum::<f64>() / hands.len() as f64)
+}
+
+#[test]
+fn a_punching_boxers_arms_place_their_own_shoulders() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let scenario = root.join("config/scenarios/mocap-punch.toml");
+    let opts = EvalOptions { max_frames: Some(120), ..EvalOptions::default() };
+    let mut booth = Booth::load(&root.join("config/booth.toml")).unwrap();
+    booth.file.tracker.shoulder_offset = false;
+    let (fixed_shoulder, fixed_hand) = errors(&evaluate(&booth, &scenario, &opts).unwrap());
+    booth.file.tracker.shoulder_offset = true;
+    let (free_shoulder, free_hand) = errors(&evaluate(&booth, &scenario, &opts).unwrap());
+    let got = format!(
+        "shoulder joints {free_shoulder:.0} mm (fixed {fixed_shoulder:.0}), hands {free_hand:.0} mm (fixed {fixed_hand:.0})"
+    );
+    assert!(free_shoulder < 0.8 * fixed_shoulder, "{got}");
+    assert!(free_hand < fixed_hand, "{got}");
+}
