@@ -62,3 +62,75 @@ fn the_python_example_prints_hands_from_a_running_demo() {
         }
     }
 }
+
+/// The example through the shipped secure router (docs/security.md): with the app user's
+/// credentials it prints what the tracker user publishes; a wrong password, or none, ends it at
+/// once with exit code 2 and the reason.
+#[test]
+fn the_python_example_logs_in_to_the_secure_router() {
+    use zenoh::Wait;
+
+    let py = python();
+    let hands_py = support::root().join("examples/python/hands.py");
+    let endpoint = format!("tcp/127.0.0.1:{}", free_port());
+    let (rest, ws) = (format!("127.0.0.1:{}", free_port()), format!("127.0.0.1:{}", free_port()));
+    let router = Proc::spawn(
+        "router",
+        &[
+            "router",
+            "--config",
+            "config/zenoh/router-secure.json5",
+            "--listen",
+            &endpoint,
+            "--rest",
+            &rest,
+            "--websocket",
+            &ws,
+        ],
+    );
+    router.wait_stderr("router: ready", Duration::from_secs(60));
+
+    for (creds, why) in
+        [(&["--user", "app", "--password", "wrong"][..], "check --user"), (&[][..], "does it want --user")]
+    {
+        let out = Command::new(&py).arg(&hands_py).args(["--connect", &endpoint]).args(creds).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{creds:?}: {err}");
+        assert!(err.contains("cannot reach the router") && err.contains(why), "{creds:?}: {err}");
+    }
+
+    // The tracker's user publishes hands until the app has printed three.
+    let mut c = zenoh::Config::from_file(support::root().join("config/zenoh/secure/tracker.json5")).unwrap();
+    c.insert_json5("connect/endpoints", &format!(r#"["{endpoint}"]"#)).unwrap();
+    c.insert_json5("scouting/multicast/enabled", "false").unwrap();
+    let tracker = zenoh::open(c).wait().unwrap();
+    let mut app = Command::new(&py)
+        .arg(&hands_py)
+        .args(["--connect", &endpoint, "--user", "app", "--count", "3"])
+        .env("WW_PASSWORD", "example-app-password")
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let deadline = std::time::Instant::now() + Duration::from_secs(60);
+    let mut frame = 0u64;
+    let status = loop {
+        if let Some(status) = app.try_wait().unwrap() {
+            break status;
+        }
+        assert!(std::time::Instant::now() < deadline, "the app printed no three hands in 60 s");
+        frame += 1;
+        let msg = format!(
+            r#"{{"version":1,"frame":{frame},"tracking":true,"left":{{"position_m":[-0.3,1.2,0.8]}},"right":{{"position_m":[0.3,1.2,0.8]}}}}"#
+        );
+        tracker.put("ww/hands", msg).wait().unwrap();
+        // A tracker's pace; the loop ends on the app's exit, not on the time.
+        std::thread::sleep(Duration::from_millis(30));
+    };
+    let out = app.wait_with_output().unwrap();
+    assert!(status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert_eq!(text.lines().count(), 3, "{text}");
+    assert!(text.lines().all(|l| l.ends_with("left -0.300 +1.200 +0.800 right +0.300 +1.200 +0.800")), "{text}");
+    drop(router);
+}

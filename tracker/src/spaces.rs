@@ -280,7 +280,7 @@ impl Space for ShoulderSpace {
     type Motion = DQuat;
 
     fn still(&self) -> DQuat {
-        DQuat::IDENTITY
+        self.swing.still()
     }
 
     fn random(&self, rng: &mut Rng) -> Shoulder {
