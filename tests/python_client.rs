@@ -73,22 +73,7 @@ fn the_python_example_logs_in_to_the_secure_router() {
     let py = python();
     let hands_py = support::root().join("examples/python/hands.py");
     let endpoint = format!("tcp/127.0.0.1:{}", free_port());
-    let (rest, ws) = (format!("127.0.0.1:{}", free_port()), format!("127.0.0.1:{}", free_port()));
-    let router = Proc::spawn(
-        "router",
-        &[
-            "router",
-            "--config",
-            "config/zenoh/router-secure.json5",
-            "--listen",
-            &endpoint,
-            "--rest",
-            &rest,
-            "--websocket",
-            &ws,
-        ],
-    );
-    router.wait_stderr("router: ready", Duration::from_secs(60));
+    let router = support::secure_router(&endpoint, &[]);
 
     for (creds, why) in
         [(&["--user", "app", "--password", "wrong"][..], "check --user"), (&[][..], "does it want --user")]

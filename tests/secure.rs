@@ -15,7 +15,6 @@ use zenoh::Wait;
 use zenoh::query::{ConsolidationMode, QueryTarget};
 
 const TIMEOUT: Duration = Duration::from_secs(60);
-const SECURE: &str = "config/zenoh/router-secure.json5";
 
 /// A session of the test as `role` (secure/ROLE.json5) through the router at `endpoint`.
 fn login(role: &str, endpoint: &str, tls_ca: Option<&str>) -> zenoh::Result<zenoh::Session> {
@@ -114,12 +113,7 @@ fn hands_until_tracked(
 fn the_secure_router_runs_the_booth_and_lets_nobody_else_in() {
     let port = free_port();
     let endpoint = format!("tcp/127.0.0.1:{port}");
-    let (rest, ws) = (format!("127.0.0.1:{}", free_port()), format!("127.0.0.1:{}", free_port()));
-    let router = Proc::spawn(
-        "router",
-        &["router", "--config", SECURE, "--listen", &endpoint, "--rest", &rest, "--websocket", &ws],
-    );
-    router.wait_stderr("router: ready", TIMEOUT);
+    let router = support::secure_router(&endpoint, &[]);
 
     // Refused at the door: a wrong password, an unknown user, no credentials.
     for (user, password) in [("app", "wrong"), ("nobody", "example-app-password"), ("", "")] {
@@ -184,25 +178,8 @@ fn the_tls_variant_carries_the_booth_and_refuses_an_unknown_ca() {
     assert!(made.success(), "make-test-certs.sh failed");
     let path = |f: &str| certs.join(f).to_str().unwrap().to_owned();
     let endpoint = format!("tls/127.0.0.1:{}", free_port());
-    let (rest, ws) = (format!("127.0.0.1:{}", free_port()), format!("127.0.0.1:{}", free_port()));
     let (cert, key, ca) = (path("server.pem"), path("server-key.pem"), path("ca.pem"));
-    let args = [
-        "router",
-        "--config",
-        SECURE,
-        "--listen",
-        &endpoint,
-        "--rest",
-        &rest,
-        "--websocket",
-        &ws,
-        "--tls-cert",
-        &cert,
-        "--tls-key",
-        &key,
-    ];
-    let router = Proc::spawn("router", &args);
-    router.wait_stderr("router: ready", TIMEOUT);
+    let router = support::secure_router(&endpoint, &["--tls-cert", &cert, "--tls-key", &key]);
 
     // A client that does not trust the router's CA cannot connect (it trusts another CA).
     let other = dir.0.join("other");

@@ -183,6 +183,20 @@ impl Router {
     }
 }
 
+/// The shipped secure router (`config/zenoh/router-secure.json5`, docs/security.md) listening
+/// on `endpoint`, its REST and websocket on free loopback ports, with `extra` arguments (the
+/// TLS files); waits until it is ready.
+pub fn secure_router(endpoint: &str, extra: &[&str]) -> Proc {
+    let (rest, ws) = (format!("127.0.0.1:{}", free_port()), format!("127.0.0.1:{}", free_port()));
+    let mut args =
+        vec!["router", "--config", "config/zenoh/router-secure.json5", "--listen", endpoint, "--rest", &rest];
+    args.extend_from_slice(&["--websocket", &ws]);
+    args.extend_from_slice(extra);
+    let proc = Proc::spawn("router", &args);
+    proc.wait_stderr("router: ready", Duration::from_secs(60));
+    proc
+}
+
 /// A client session of the test through the router at `endpoint`.
 pub fn client_of(endpoint: &str) -> zenoh::Session {
     let mut c = zenoh::Config::default();
