@@ -97,25 +97,41 @@ fn the_python_example_logs_in_to_the_secure_router() {
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    let deadline = std::time::Instant::now() + Duration::from_secs(60);
-    let mut frame = 0u64;
-    let status = loop {
-        if let Some(status) = app.try_wait().unwrap() {
-            break status;
+    // Its lines as they come: a message put before its subscription reached the router is
+    // lost, so the tracker puts again whenever no line came for a tracker's frame time.
+    let stdout = app.stdout.take().unwrap();
+    let (tx, lines) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        for line in std::io::BufRead::lines(std::io::BufReader::new(stdout)).map_while(Result::ok) {
+            if tx.send(line).is_err() {
+                break;
+            }
         }
-        assert!(std::time::Instant::now() < deadline, "the app printed no three hands in 60 s");
-        frame += 1;
+    });
+    let deadline = std::time::Instant::now() + Duration::from_secs(60);
+    let mut printed = Vec::new();
+    for frame in 1u64.. {
+        assert!(std::time::Instant::now() < deadline, "the app printed {printed:?} in 60 s");
         let msg = format!(
             r#"{{"version":1,"frame":{frame},"tracking":true,"left":{{"position_m":[-0.3,1.2,0.8]}},"right":{{"position_m":[0.3,1.2,0.8]}}}}"#
         );
         tracker.put("ww/hands", msg).wait().unwrap();
-        // A tracker's pace; the loop ends on the app's exit, not on the time.
-        std::thread::sleep(Duration::from_millis(30));
-    };
+        match lines.recv_timeout(Duration::from_millis(30)) {
+            Ok(line) => printed.push(line),
+            Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {}
+            Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => break,
+        }
+        if printed.len() == 3 {
+            break;
+        }
+    }
+    // Anything more it prints before it exits (it stops after three, so nothing).
+    while let Ok(line) = lines.recv_timeout(Duration::from_secs(30)) {
+        printed.push(line);
+    }
     let out = app.wait_with_output().unwrap();
-    assert!(status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let text = String::from_utf8(out.stdout).unwrap();
-    assert_eq!(text.lines().count(), 3, "{text}");
-    assert!(text.lines().all(|l| l.ends_with("left -0.300 +1.200 +0.800 right +0.300 +1.200 +0.800")), "{text}");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(printed.len(), 3, "{printed:?}");
+    assert!(printed.iter().all(|l| l.ends_with("left -0.300 +1.200 +0.800 right +0.300 +1.200 +0.800")), "{printed:?}");
     drop(router);
 }

@@ -232,7 +232,7 @@ impl Space for SwingSpace {
     }
 
     fn mean(&self, states: &[DQuat], weights: &[f64], members: &[usize]) -> DQuat {
-        mean_swing(states, weights, members)
+        mean_swing(|i| states[i], weights, members)
     }
 }
 
@@ -325,24 +325,24 @@ impl Space for ShoulderSpace {
     }
 
     fn mean(&self, states: &[Shoulder], weights: &[f64], members: &[usize]) -> Shoulder {
-        let swings: Vec<DQuat> = states.iter().map(|s| s.swing).collect();
         let (mut offset, mut sum) = (DVec3::ZERO, 0.0);
         for &i in members {
             offset += states[i].offset_mm * weights[i];
             sum += weights[i];
         }
         let offset_mm = if sum > 0.0 { offset / sum } else { DVec3::ZERO };
-        Shoulder { swing: mean_swing(&swings, weights, members), offset_mm }
+        Shoulder { swing: mean_swing(|i| states[i].swing, weights, members), offset_mm }
     }
 }
 
-/// Weighted mean of swings: sign-aligned quaternion average, normalised, twist removed.
-fn mean_swing(states: &[DQuat], weights: &[f64], members: &[usize]) -> DQuat {
+/// Weighted mean of the swings `swing_of(i)` of the members: sign-aligned quaternion average,
+/// normalised, twist removed.
+fn mean_swing(swing_of: impl Fn(usize) -> DQuat, weights: &[f64], members: &[usize]) -> DQuat {
     let Some(&first) = members.first() else { return DQuat::IDENTITY };
-    let reference = states[first];
+    let reference = swing_of(first);
     let mut acc = glam::DVec4::ZERO;
     for &i in members {
-        let q = states[i];
+        let q = swing_of(i);
         let q = if q.dot(reference) < 0.0 { -q } else { q };
         acc += glam::DVec4::new(q.x, q.y, q.z, q.w) * weights[i];
     }
@@ -462,10 +462,7 @@ impl Space for PoseSpace {
     fn mean(&self, states: &[UpperBodyPose], weights: &[f64], members: &[usize]) -> UpperBodyPose {
         let roots: Vec<Root> = states.iter().map(root_of).collect();
         let root = self.root.mean(&roots, weights, members);
-        let joint = |k: usize| {
-            let qs: Vec<DQuat> = states.iter().map(|p| joints_of(p)[k]).collect();
-            mean_swing(&qs, weights, members)
-        };
+        let joint = |k: usize| mean_swing(|i| joints_of(&states[i])[k], weights, members);
         pose_from(root, [joint(0), joint(1), joint(2), joint(3)])
     }
 }
