@@ -12,8 +12,14 @@ use std::time::Duration;
 
 use support::{Proc, free_port};
 
-/// A Python with eclipse-zenoh 1.10.2, made once.
+/// A Python with eclipse-zenoh 1.10.2, made once. The tests of this file run on parallel
+/// threads: on a new machine both made the environment at once, and one failed.
 fn python() -> PathBuf {
+    static PYTHON: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    PYTHON.get_or_init(make_python).clone()
+}
+
+fn make_python() -> PathBuf {
     let venv = std::env::temp_dir().join("ww-test-python-zenoh-1.10.2");
     let py = venv.join("bin/python3");
     let has = |py: &PathBuf| Command::new(py).args(["-c", "import zenoh"]).status().is_ok_and(|s| s.success());

@@ -168,6 +168,14 @@ impl<S: Space> Filter<S> {
         &self.particles
     }
 
+    /// Replaces particle `i` (after the transition, before scoring): a proposal drawn from the
+    /// data. Out of range does nothing.
+    pub fn set_particle(&mut self, i: usize, state: S::State) {
+        if let Some(p) = self.particles.get_mut(i) {
+            *p = state;
+        }
+    }
+
     /// Whether the last update was tracking.
     pub fn tracking(&self) -> bool {
         self.regime == Regime::Tracking

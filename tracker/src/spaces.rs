@@ -269,7 +269,8 @@ impl ShoulderSpace {
         if self.offset { gaussian3(rng) * sigma_mm } else { DVec3::ZERO }
     }
 
-    fn clamp_offset(&self, o: DVec3) -> DVec3 {
+    /// An offset within the bounds (zero when the joint is fixed).
+    pub fn clamp_offset(&self, o: DVec3) -> DVec3 {
         if self.offset { o.clamp(-SHOULDER_OFFSET_MAX_MM, SHOULDER_OFFSET_MAX_MM) } else { DVec3::ZERO }
     }
 }

@@ -8,15 +8,17 @@ use ww_model::body::{
     BodyDims, JointLimits, Joints, Proportions, Side, TorsoFrame, UpperBodyPose, forward, lower_arm, upper_arm,
 };
 use ww_model::camera::PinholeCamera;
-use ww_model::config::{Booth, LikelihoodConfig, Scheme, TrackerConfig, TransitionConfig, WholeEstimate};
+use ww_model::config::{Booth, Scheme, TrackerConfig, TransitionConfig, WholeEstimate};
 use ww_model::quadric::Ellipsoid;
-use ww_model::wire::{PartCounts, WireEllipsoid};
+use ww_model::wire::WireEllipsoid;
 
 pub use crate::round::{CameraReply, Particles, Round, Transport};
 
 use crate::filter::{Estimate, Filter, Regime};
 use crate::lengths::Lengths;
 use crate::likelihood::Pooled;
+use crate::proposals::Proposals;
+use crate::scores::{ARM_PARTS, ROOT_PARTS, arm_scores, candidate_scores, pool, pool_arms, root_scores};
 use crate::spaces::{LEAN_RANGE_RAD, PoseSpace, Root, RootBounds, RootSpace, Shoulder, ShoulderSpace, SwingSpace};
 
 /// Which filters are tracking.
@@ -68,6 +70,8 @@ pub struct Tracker {
     shoulders: [Filter<ShoulderSpace>; 2],
     elbows: [Filter<SwingSpace>; 2],
     whole: Option<Filter<PoseSpace>>,
+    /// Hand proposals from the hull (None: off, or edge features, or the whole-body scheme).
+    proposals: Option<Proposals>,
     lengths: Lengths,
     ellipsoids: Vec<WireEllipsoid>,
     pooled: Vec<Pooled>,
@@ -173,7 +177,13 @@ impl Tracker {
         let mut root = Filter::new(root_space, p.root, seed, Estimate::Cluster);
         root.acquire = Some((cfg.likelihood.root_acquire_threshold, cfg.likelihood.acquire_patience_frames));
         root.explorer_swarm = true;
+        let pr = cfg.proposals;
+        let proposals = (cfg.scheme == Scheme::Decomposed
+            && cfg.likelihood.interior == ww_model::config::Interior::Filled
+            && pr.share > 0.0)
+            .then(|| Proposals::new(pr.share, pr.cell_mm, seed));
         Self {
+            proposals,
             root,
             shoulders: [
                 shoulder_filter(limits.left_shoulder, Side::Left, cfg.shoulder_offset, p.shoulder, seed + 1),
@@ -292,6 +302,14 @@ impl Tracker {
             self.shoulders[i].propagate(&yaw_velocity, t);
             self.elbows[i].explore_with(t);
         }
+        // The estimate before this frame's arm rounds, on this frame's root.
+        let joints = self.proposals.is_some().then(|| forward(&dims, &self.pose(head_mm, yaw_rad, lean_rad)).joints);
+        if let (Some(proposals), Some(joints)) = (&mut self.proposals, joints) {
+            let [ls, rs] = &mut self.shoulders;
+            let [le, re] = &mut self.elbows;
+            let round = proposals.propose(frame, transport, &torso, &dims, &joints, [(ls, le), (rs, re)], t);
+            self.log.note(&round);
+        }
         push_hypotheses(&mut self.ellipsoids, &torso, &dims, &self.shoulders, &self.elbows);
         let shared = torso_parts(&torso, &dims);
         let round = transport.round(frame, Particles::whole(&shared, ARM_PARTS as u16, &self.ellipsoids));
@@ -353,13 +371,7 @@ impl Tracker {
             shoulders: [self.shoulders[0].tracking(), self.shoulders[1].tracking()],
             elbows: [self.elbows[0].tracking(), self.elbows[1].tracking()],
         };
-        let pose = UpperBodyPose {
-            head_mm,
-            torso_yaw_rad: yaw_rad,
-            torso_lean_rad: lean_rad,
-            left: arm_pose(&self.shoulders[0].estimate, self.elbows[0].estimate),
-            right: arm_pose(&self.shoulders[1].estimate, self.elbows[1].estimate),
-        };
+        let pose = self.pose(head_mm, yaw_rad, lean_rad);
         let joints = forward(&dims, &pose).joints;
         // Sizes: the height from the head; the forearm from the candidates of the arms whose
         // forearm is clear of the torso (over the torso, a longer forearm explains torso region
@@ -435,6 +447,17 @@ impl Tracker {
         }
     }
 
+    /// The arms' estimates on a root.
+    fn pose(&self, head_mm: DVec3, torso_yaw_rad: f64, torso_lean_rad: f64) -> UpperBodyPose {
+        UpperBodyPose {
+            head_mm,
+            torso_yaw_rad,
+            torso_lean_rad,
+            left: arm_pose(&self.shoulders[0].estimate, self.elbows[0].estimate),
+            right: arm_pose(&self.shoulders[1].estimate, self.elbows[1].estimate),
+        }
+    }
+
     /// The proportions in use.
     pub fn proportions(&self) -> &Proportions {
         &self.proportions
@@ -473,11 +496,6 @@ impl RoundLog {
         }
     }
 }
-
-/// Ellipsoids per arm hypothesis: the upper arm and the forearm with hand. Every hypothesis of
-/// a round is led by the head and shoulders of the estimate ([`torso_parts`], sent once as the
-/// request's shared parts), for occlusion and the overlap.
-const ARM_PARTS: usize = 2;
 
 /// The head and shoulders every arm hypothesis of a round shares.
 fn torso_parts(torso: &TorsoFrame, dims: &BodyDims) -> [WireEllipsoid; 2] {
@@ -519,144 +537,9 @@ fn push_hypotheses(
     }
 }
 
-/// Per arm hypothesis, the arm's two parts pooled over cameras and the whole hypothesis's
-/// overlap with the feature region.
-fn pool_arms(round: &Round, particles: usize, out: &mut Vec<Pooled>) {
-    out.clear();
-    out.resize(particles, Pooled::default());
-    for (reply, chunks) in well_formed(round, ARM_PARTS, particles) {
-        let s = &reply.scores;
-        if s.bodies.len() != particles {
-            continue;
-        }
-        for (i, (chunk, body)) in chunks.zip(&s.bodies).enumerate() {
-            out[i].add(&chunk[0]);
-            out[i].add(&chunk[1]);
-            out[i].add_body(body, s.feature_total);
-        }
-    }
-}
-
-/// The arm hypotheses' scores into `out`, block by block (one side's particles, one side's
-/// length candidates): the parts' score times the overlap relative to the block's best
-/// overlap, and the part scores of what is in view alone into `parts`. Relative, because the
-/// other arm's region is never explained by one arm's hypothesis, so the absolute overlap
-/// depends on the pose. The tracking thresholds read the in-view part score of the best
-/// hypothesis: its combined score falls below it whenever another hypothesis overlaps more
-/// (an arm laid over the torso's region), which had dropped whole arm filters into a search
-/// for one frame (clay frame 635), and the hidden boundary's penalty, which ranks hiding a
-/// limb below showing it, says nothing about how well the limb in view fits.
-fn arm_scores(pooled: &[Pooled], blocks: &[usize], lik: &LikelihoodConfig, out: &mut Vec<f64>, parts: &mut Vec<f64>) {
-    out.clear();
-    parts.clear();
-    let in_view = LikelihoodConfig { occluded_weight: 0.0, ..*lik };
-    let mut from = 0;
-    for &n in blocks {
-        let block = &pooled[from.min(pooled.len())..(from + n).min(pooled.len())];
-        let best = block.iter().map(Pooled::overlap).fold(0.0, f64::max);
-        for p in block {
-            let relative = if best > 0.0 { p.overlap() / best } else { 0.0 };
-            parts.push(p.score(&in_view));
-            out.push(p.score(lik) * relative.powf(lik.overlap_weight));
-        }
-        from += n;
-    }
-}
-
-/// A root particle as ellipsoids: head, shoulders, and the space above the head.
-const ROOT_PARTS: usize = 3;
-
 /// Largest sine of a camera's optical axis against the horizontal for its view of the space
 /// above the head to count (45 degrees).
 const SIDE_VIEW_MAX_SIN: f64 = std::f64::consts::FRAC_1_SQRT_2;
-
-/// The root particles' scores into `scores`: head and shoulders pooled over cameras (into
-/// `pooled`), times `(1 - feature share above the head)^root_above_weight` (the space above,
-/// pooled into `above` from the `side` cameras, or all when None).
-fn root_scores(
-    round: &Round,
-    particles: usize,
-    lik: &LikelihoodConfig,
-    side: Option<&[String]>,
-    [pooled, above]: [&mut Vec<Pooled>; 2],
-    scores: &mut Vec<f64>,
-) {
-    for v in [&mut *pooled, &mut *above] {
-        v.clear();
-        v.resize(particles, Pooled::default());
-    }
-    for (reply, chunks) in well_formed(round, ROOT_PARTS, particles) {
-        let sees_above = side.is_none_or(|side| side.contains(&reply.camera));
-        for (i, chunk) in chunks.enumerate() {
-            pooled[i].add(&chunk[0]);
-            pooled[i].add(&chunk[1]);
-            if sees_above {
-                above[i].add(&chunk[2]);
-            }
-        }
-    }
-    scores.clear();
-    scores.extend(
-        pooled.iter().zip(above.iter()).map(|(p, a)| p.score(lik) * (1.0 - a.filled()).powf(lik.root_above_weight)),
-    );
-}
-
-/// The replies whose counts have the shape asked for (`ppp` parts for each of `particles`), with
-/// their counts a particle at a time; a reply of another shape (a confused or hostile agent)
-/// is ignored.
-fn well_formed(
-    round: &Round,
-    ppp: usize,
-    particles: usize,
-) -> impl Iterator<Item = (&CameraReply, std::slice::ChunksExact<'_, PartCounts>)> {
-    round.replies.iter().filter_map(move |reply| {
-        let s = &reply.scores;
-        (usize::from(s.parts_per_particle) == ppp && s.parts.len() == particles * ppp)
-            .then(|| (reply, s.parts.chunks_exact(ppp)))
-    })
-}
-
-/// Pools every answering camera's counts per particle (its `ppp` parts together).
-fn pool(round: &Round, ppp: usize, particles: usize, out: &mut Vec<Pooled>) {
-    out.clear();
-    out.resize(particles, Pooled::default());
-    for (_, chunks) in well_formed(round, ppp, particles) {
-        for (i, chunk) in chunks.enumerate() {
-            for c in chunk {
-                out[i].add(c);
-            }
-        }
-    }
-}
-
-/// Length candidates: each candidate's balanced coverage, averaged over the sides that count
-/// (`k` candidates a side, left then right); empty when none counts. Balanced coverage is
-/// feature pixels minus background pixels inside the arm, pooled over cameras: a longer
-/// forearm gains while the pixels it adds are mostly feature, so the peak is where the added
-/// pixels turn to background, the region's end. Neither the filter's score nor the overlap
-/// will do: the score's interior term favours a short limb (the whole of a short one lies
-/// inside the region), and the overlap a long one (the whole silhouette is large, so covering
-/// a little more of it outweighs adding background at the thin tip); both ran to the bounds.
-fn candidate_scores(pooled: &[Pooled], k: usize, sides: [bool; 2]) -> Vec<f64> {
-    let used = sides.iter().filter(|&&s| s).count();
-    if k == 0 || pooled.len() < 2 * k || used == 0 {
-        return Vec::new();
-    }
-    let balanced = |p: &Pooled| 2.0 * p.inside_feature as f64 - p.inside as f64;
-    let per_side = |s: usize| {
-        let values: Vec<f64> = pooled[s * k..(s + 1) * k].iter().map(balanced).collect();
-        // Relative to the side's largest magnitude, so the contrast test is scale-free.
-        let scale = values.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1.0);
-        values.into_iter().map(move |v| v / scale)
-    };
-    let mut out = vec![0.0; k];
-    for s in (0..2).filter(|&s| sides[s]) {
-        for (o, v) in out.iter_mut().zip(per_side(s)) {
-            *o += v / used as f64;
-        }
-    }
-    out
-}
 
 /// Whether an arm's elbow and palm are both clear of the torso: above the shoulders, or out
 /// to the side beyond the shoulder by more than a forearm's width.
@@ -674,85 +557,6 @@ fn forearm_clear_of_torso(joints: &Joints, torso: &TorsoFrame, dims: &BodyDims, 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::likelihood::tests::counts as part;
-    use ww_model::wire::Scores;
-
-    #[test]
-    fn feature_above_the_head_lowers_a_root_score() {
-        // Two root particles with the same head and shoulders counts; above the first nothing,
-        // above the second a quarter feature. Two cameras: their counts pool.
-        let camera = |name: &str, above_feature: u32| CameraReply {
-            camera: name.into(),
-            scores: Scores {
-                frame_index: 1,
-                capture_time_us: 0,
-                feature_total: 1000,
-                parts_per_particle: ROOT_PARTS as u16,
-                parts: vec![
-                    part(100, 80, 400, 360),
-                    part(200, 150, 900, 810),
-                    part(0, 0, 200, 0),
-                    part(100, 80, 400, 360),
-                    part(200, 150, 900, 810),
-                    part(0, 0, 200, above_feature),
-                ],
-                bodies: Vec::new(),
-            },
-        };
-        let round = Round { replies: vec![camera("left", 100), camera("right", 0)], missing: Vec::new() };
-        let lik = LikelihoodConfig::default();
-        let (mut pooled, mut above, mut scores) = (Vec::new(), Vec::new(), Vec::new());
-        root_scores(&round, 2, &lik, None, [&mut pooled, &mut above], &mut scores);
-        let plain = pooled[0].score(&lik);
-        assert!(plain > 0.5, "{plain}");
-        assert_eq!(scores[0], plain, "nothing above: the head and shoulders' score");
-        assert!((scores[1] - plain * 0.75f64.sqrt()).abs() < 1e-12, "{} for {plain}", scores[1]);
-        // Switched off, the space above does not count.
-        let off = LikelihoodConfig { root_above_weight: 0.0, ..lik };
-        root_scores(&round, 2, &off, None, [&mut pooled, &mut above], &mut scores);
-        assert_eq!(scores[0], scores[1]);
-        // Only the side cameras' view of the space above counts.
-        let right = ["right".to_owned()];
-        root_scores(&round, 2, &lik, Some(&right), [&mut pooled, &mut above], &mut scores);
-        assert_eq!(scores[0], scores[1]);
-        // A reply of the wrong shape is left out.
-        let mut bad = round.clone();
-        bad.replies[0].scores.parts.pop();
-        root_scores(&bad, 2, &lik, None, [&mut pooled, &mut above], &mut scores);
-        assert_eq!(pooled[0].boundary, 300);
-    }
-
-    #[test]
-    fn arm_scores_rank_a_hidden_arm_below_a_visible_one_and_judge_what_is_in_view() {
-        // One block of three arm hypotheses (pooled upper arm and forearm): in view and well
-        // matched; behind the torso, its few edges in view all matched; and one that covers
-        // more of the region (an arm over the torso) with a worse outline.
-        let pooled = |boundary: u64, matched: u64, occluded: u64, body_feature: u64| Pooled {
-            boundary,
-            matched,
-            occluded,
-            inside: 1000,
-            inside_feature: 900,
-            body_inside: 2000,
-            body_feature,
-            feature_total: 2000,
-        };
-        let arms = [pooled(200, 180, 0, 1500), pooled(20, 20, 180, 1500), pooled(200, 120, 0, 1800)];
-        let lik = LikelihoodConfig { occluded_weight: 1.0, ..LikelihoodConfig::default() };
-        let (mut combined, mut in_view) = (Vec::new(), Vec::new());
-        arm_scores(&arms, &[3], &lik, &mut combined, &mut in_view);
-        assert!(combined[0] > combined[1], "hiding must not pay: {combined:?}");
-        // Without the hidden boundary's weight the hidden arm wins, as it did.
-        let (mut blind, mut ignored) = (Vec::new(), Vec::new());
-        arm_scores(&arms, &[3], &LikelihoodConfig { occluded_weight: 0.0, ..lik }, &mut blind, &mut ignored);
-        assert!(blind[1] > blind[0], "{blind:?}");
-        // The thresholds read the outline in view, without the overlap's or the hidden
-        // boundary's factors: the visible arm keeps 0.9 * sqrt(0.9) though the third
-        // hypothesis overlaps more.
-        assert!((in_view[0] - 0.9 * 0.9f64.sqrt()).abs() < 1e-12, "{in_view:?}");
-        assert!(combined[0] < in_view[0]);
-        assert!((in_view[1] - 0.9f64.sqrt()).abs() < 1e-12, "{in_view:?}");
-    }
 
     #[test]
     fn a_head_seen_by_fewer_than_two_cameras_scores_nothing() {

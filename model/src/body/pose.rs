@@ -30,6 +30,14 @@ impl Side {
         }
     }
 
+    /// The other side.
+    pub fn other(self) -> Side {
+        match self {
+            Side::Left => Side::Right,
+            Side::Right => Side::Left,
+        }
+    }
+
     /// `"left"` or `"right"`.
     pub fn name(self) -> &'static str {
         match self {

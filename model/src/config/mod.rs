@@ -7,7 +7,9 @@ mod tests;
 mod tracker;
 
 pub use agent::AgentConfig;
-pub use tracker::{Interior, LikelihoodConfig, ParticleCounts, Scheme, TrackerConfig, TransitionConfig, WholeEstimate};
+pub use tracker::{
+    Interior, LikelihoodConfig, ParticleCounts, ProposalConfig, Scheme, TrackerConfig, TransitionConfig, WholeEstimate,
+};
 
 use std::path::{Path, PathBuf};
 

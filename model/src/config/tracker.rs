@@ -243,6 +243,35 @@ impl Default for TransitionConfig {
     }
 }
 
+/// `[tracker.proposals]`: hand proposals from the silhouettes' hull (docs/tracker.md, "Hand
+/// proposals"). Region features only (`likelihood.interior = "filled"`); the decomposed scheme.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ProposalConfig {
+    /// Share of each arm filter's particles drawn every frame with the hand at a place of the
+    /// hull the estimate leaves unexplained, taken from the explorers (`transition.explore_share`
+    /// caps it); 0 turns the hull probe off.
+    #[serde(default = "default_proposal_share")]
+    pub share: f64,
+    /// Size of the hull probe's cells, mm: one scoring round of spheres this wide on a grid
+    /// around the torso, within an arm's reach of a shoulder.
+    #[serde(default = "default_cell")]
+    pub cell_mm: f64,
+}
+
+fn default_proposal_share() -> f64 {
+    0.05
+}
+fn default_cell() -> f64 {
+    100.0
+}
+
+impl Default for ProposalConfig {
+    fn default() -> Self {
+        Self { share: default_proposal_share(), cell_mm: default_cell() }
+    }
+}
+
 /// `[tracker]`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -282,6 +311,9 @@ pub struct TrackerConfig {
     /// Off is the thesis's model: the joints fixed to the torso (eq. 20).
     #[serde(default = "yes")]
     pub shoulder_offset: bool,
+    /// Hand proposals from the silhouettes' hull.
+    #[serde(default)]
+    pub proposals: ProposalConfig,
     /// One Euro smoothing of the published points: minimum cutoff, Hz.
     #[serde(default = "default_min_cutoff")]
     pub smoothing_min_cutoff_hz: f64,
@@ -322,6 +354,7 @@ impl Default for TrackerConfig {
             estimate_lengths: true,
             torso_lean: false,
             shoulder_offset: true,
+            proposals: ProposalConfig::default(),
             smoothing_min_cutoff_hz: default_min_cutoff(),
             smoothing_beta: default_beta(),
         }
@@ -366,6 +399,13 @@ impl TrackerConfig {
                 "likelihood.root_acquire_threshold",
                 format!("{} must be at least likelihood.tracking_threshold", l.root_acquire_threshold),
             ));
+        }
+        let pr = &self.proposals;
+        if !(0.0..=1.0).contains(&pr.share) {
+            return Err(("proposals.share", format!("{} must be 0 to 1", pr.share)));
+        }
+        if !(20.0..=500.0).contains(&pr.cell_mm) {
+            return Err(("proposals.cell_mm", format!("{} mm: use 20 to 500", pr.cell_mm)));
         }
         for (name, w) in [
             ("likelihood.edge_weight", l.edge_weight),
