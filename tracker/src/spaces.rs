@@ -51,9 +51,6 @@ pub struct Root {
 /// How a root moves in a frame: the head, the yaw and the lean.
 pub type RootMotion = (DVec3, f64, f64);
 
-/// Spread of the lean of a root drawn anywhere: most people stand nearly upright.
-const RANDOM_LEAN_SIGMA_RAD: f64 = 0.25;
-
 /// The root's space.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RootSpace {
@@ -95,7 +92,11 @@ impl Space for RootSpace {
         self.clamp(Root {
             head_mm: DVec3::new(rng.range(b.min.x, b.max.x), rng.range(b.min.y, b.max.y), rng.range(b.min.z, b.max.z)),
             yaw_rad: rng.range(b.yaw.0, b.yaw.1),
-            lean_rad: self.lean_noise(RANDOM_LEAN_SIGMA_RAD, rng).abs(),
+            // Upright: a search draws no lean, it finds one by climbing (`near`, the swarm) from
+            // where the head and shoulders already fit. Roots drawn with random leans (a spread
+            // of 14 degrees) let a wrong lean explain the search's first hits: gestures seed 2
+            // started 8 cm off and lost 2 tracks (2.97 cm), against 1.95 cm and none upright.
+            lean_rad: 0.0,
         })
     }
 
