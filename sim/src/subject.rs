@@ -116,14 +116,6 @@ pub struct BodyState {
     pub pelvis_raise_mm: f64,
 }
 
-/// Index of a side in the `[left, right]` arrays.
-pub fn side_index(side: Side) -> usize {
-    match side {
-        Side::Left => 0,
-        Side::Right => 1,
-    }
-}
-
 /// The yaw frame: torso -> world rotation about the vertical.
 pub fn yaw_rotation(yaw_rad: f64) -> DQuat {
     DQuat::from_rotation_y(yaw_rad)
@@ -175,7 +167,7 @@ impl Skeleton {
         let mut fore_dirs = [DVec3::ZERO; 2];
         let mut palm_normals = [DVec3::ZERO; 2];
         for side in Side::BOTH {
-            let i = side_index(side);
+            let i = side.index();
             let arm = &state.arms[i];
             let (upper, fore) = (arm.upper.normalize(), arm.fore.normalize());
             shoulders[i] = neck
@@ -198,7 +190,7 @@ impl Skeleton {
         let mut knees = [DVec3::ZERO; 2];
         let mut ankles = [DVec3::ZERO; 2];
         for side in Side::BOTH {
-            let i = side_index(side);
+            let i = side.index();
             hips[i] = pelvis + yaw * (side.rest_direction() * (0.5 * dims.hip_width_mm));
             knees[i] = hips[i] + state.legs[i].thigh.normalize() * dims.thigh_mm;
             ankles[i] = knees[i] + state.legs[i].shin.normalize() * dims.shin_mm;

@@ -7,8 +7,9 @@
 //! each of them finds it mostly inside its feature region: the intersection of the cameras'
 //! silhouettes, so a person's limbs are in it wherever they are. Occupied cells away from the
 //! head, the shoulders, the trunk below them and both arms' estimates are a part the model does
-//! not cover, usually a lost arm; the farthest of them from a shoulder, within the arm's reach,
-//! is where that arm's hand would be. Region features only: edge features fill no hull.
+//! not cover, usually a lost arm; of those within an arm's reach and nearer its shoulder than the
+//! other, the ones that stick out farthest from the torso's axis are where that arm's hand would
+//! be. Region features only: edge features fill no hull.
 
 use glam::DVec3;
 use ww_model::body::{BodyDims, Joints, Side, TorsoFrame};
@@ -74,22 +75,13 @@ impl Hull {
         self.cells_in_torso_mm.len()
     }
 
-    /// The last probe's occupied cells, world mm, for a torso (diagnostics and tests).
-    pub fn occupied_in_world_mm<'a>(&'a self, torso: &'a TorsoFrame) -> impl Iterator<Item = DVec3> + 'a {
-        self.cells_in_torso_mm
-            .iter()
-            .zip(&self.occupied)
-            .filter(|(_, o)| **o)
-            .map(|(c, _)| torso.neck_mm + torso.rotation * *c)
-    }
-
     fn layout(&mut self, dims: &BodyDims) {
         if self.built_for.is_some_and(|b| b == *dims) {
             return;
         }
         self.built_for = Some(*dims);
         self.cells_in_torso_mm.clear();
-        let reach = (1.0 + BEYOND_REACH_SHARE) * reach_mm(dims);
+        let reach = (1.0 + BEYOND_REACH_SHARE) * dims.reach_mm();
         let half = 0.5 * dims.shoulder_width_mm;
         let shoulders = Side::BOTH.map(|s| s.rest_direction() * half - DVec3::new(0.0, dims.shoulder_drop_mm, 0.0));
         let c = self.cell_mm;
@@ -148,10 +140,9 @@ impl Hull {
 
     /// Finds, per side, the occupied cells the estimate (`joints`, on `torso`) does not explain
     /// that lie within that arm's reach (and a little beyond) and nearer its shoulder than the
-    /// other, and keeps those that stick out
-    /// farthest from the torso's axis as the side's targets: a hand is a limb's end, and the
-    /// trunk's unmodelled parts (the hips, which turn apart from the shoulders) lie near the
-    /// axis.
+    /// other, and keeps those that stick out farthest from the torso's axis as the side's
+    /// targets: a hand is a limb's end, and the trunk's unmodelled parts (the hips, which turn
+    /// apart from the shoulders) lie near the axis.
     pub fn find_targets(&mut self, torso: &TorsoFrame, dims: &BodyDims, joints: &Joints) {
         let margin = 0.5 * self.cell_mm;
         let grow = |e: Ellipsoid| Ellipsoid { semi_axes_mm: e.semi_axes_mm + DVec3::splat(margin), ..e };
@@ -174,7 +165,7 @@ impl Hull {
             arms.iter().flatten().any(|&(a, b, r)| segment_distance(p, a, b) <= r)
         };
         let up = torso.lean_rotation * DVec3::Y;
-        let (reach, far) = (reach_mm(dims), (1.0 + BEYOND_REACH_SHARE) * reach_mm(dims));
+        let (reach, far) = (dims.reach_mm(), (1.0 + BEYOND_REACH_SHARE) * dims.reach_mm());
         for side in Side::BOTH {
             let shoulder = joints.arm(side).0;
             let other = joints.arm(side.other()).0;
@@ -192,7 +183,7 @@ impl Hull {
             }
             // Farthest first, ties in grid order (no allocation, unlike a stable sort).
             self.candidates.sort_unstable_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
-            let targets = &mut self.targets[side_index(side)];
+            let targets = &mut self.targets[side.index()];
             targets.clear();
             let apart = TARGET_SEPARATION_CELLS * self.cell_mm;
             for &(_, _, p) in &self.candidates {
@@ -208,25 +199,13 @@ impl Hull {
 
     /// A side's targets from the last [`Self::find_targets`], best first.
     pub fn targets(&self, side: Side) -> &[DVec3] {
-        &self.targets[side_index(side)]
+        &self.targets[side.index()]
     }
 
     /// The probe's cell size, mm.
     pub fn cell_mm(&self) -> f64 {
         self.cell_mm
     }
-}
-
-fn side_index(side: Side) -> usize {
-    match side {
-        Side::Left => 0,
-        Side::Right => 1,
-    }
-}
-
-/// Shoulder joint to palm centre with the arm straight.
-pub fn reach_mm(dims: &BodyDims) -> f64 {
-    dims.upper_arm_mm + dims.palm_from_elbow_mm()
 }
 
 /// Distance from `p` to the segment `a`..`b`.

@@ -36,11 +36,6 @@ impl Proposals {
         Self { hull: Hull::new(cell_mm), share, rng: Rng::derive(seed, 0x4841_4e44), ellipsoids: Vec::new() }
     }
 
-    /// The hull probe (its targets after [`Self::propose`]).
-    pub fn hull(&self) -> &Hull {
-        &self.hull
-    }
-
     /// Probes the hull for frame `frame` around `torso` (one round, returned for the log), finds
     /// the places the estimate `joints` leaves unexplained, and redraws that many of each arm's
     /// explorers (after the transition) reaching for them, the targets taken in turn. A side

@@ -21,8 +21,8 @@ const ELBOW_TRIES: usize = 4;
 /// Swings of an arm whose shoulder joint is offset by `offset_mm` and whose palm centre reaches
 /// `target_mm` (or points at it, when it is out of reach), within the limits. The elbow lies on
 /// the circle of its possible places: around its lowest place for most draws, anywhere for one
-/// in four, redrawn a few times while the limits would bend it. The caller may first move the joint toward a far target ([`toward_target`]).
-#[allow(clippy::too_many_arguments)]
+/// in four, redrawn a few times while the limits would bend it. The caller may first move the
+/// joint toward a far target ([`toward_target`]).
 pub fn reach(
     torso: &TorsoFrame,
     dims: &BodyDims,
@@ -77,7 +77,7 @@ pub fn toward_target(
 ) -> DVec3 {
     let joint = torso.shoulder_mm(dims, side) + torso.lean_rotation * offset_mm;
     let to_target = target_mm - joint;
-    let short = to_target.length() - (dims.upper_arm_mm + dims.palm_from_elbow_mm());
+    let short = to_target.length() - dims.reach_mm();
     if short <= 0.0 {
         return offset_mm;
     }
@@ -132,6 +132,6 @@ mod tests {
         let (_, palm) = wrist_and_palm(&lower_arm(&upper, &dims, Side::Right, elbow), &dims);
         let toward = (palm - joint).normalize().dot(DVec3::NEG_Z);
         assert!(toward > 0.999, "{toward}");
-        assert!((palm.distance(joint) - (dims.upper_arm_mm + dims.palm_from_elbow_mm())).abs() < 5.0);
+        assert!((palm.distance(joint) - dims.reach_mm()).abs() < 5.0);
     }
 }

@@ -298,7 +298,7 @@ impl Tracker {
         // (against the torso) is placed by the whole arm, and an explorer pair can find an arm
         // anywhere at once.
         for side in Side::BOTH {
-            let i = index(side);
+            let i = side.index();
             self.shoulders[i].propagate(&yaw_velocity, t);
             self.elbows[i].explore_with(t);
         }
@@ -328,14 +328,14 @@ impl Tracker {
 
         // Elbow phase.
         for side in Side::BOTH {
-            let parent = self.shoulders[index(side)].velocity;
-            self.elbows[index(side)].propagate(&parent, t);
+            let parent = self.shoulders[side.index()].velocity;
+            self.elbows[side.index()].propagate(&parent, t);
         }
         let lower_candidates = self.lengths.lower_candidates();
         push_hypotheses(&mut self.ellipsoids, &torso, &dims, &self.shoulders, &self.elbows);
         let candidates_from = self.ellipsoids.len() / ARM_PARTS;
         for side in Side::BOTH {
-            let i = index(side);
+            let i = side.index();
             for &scale in lower_candidates {
                 let d = BodyDims { forearm_mm: dims.forearm_mm * scale, hand_mm: dims.hand_mm * scale, ..dims };
                 push_arm(&mut self.ellipsoids, &torso, &d, side, &self.shoulders[i].estimate, self.elbows[i].estimate);
@@ -464,13 +464,6 @@ impl Tracker {
     }
 }
 
-fn index(side: Side) -> usize {
-    match side {
-        Side::Left => 0,
-        Side::Right => 1,
-    }
-}
-
 /// Which cameras answered every round of a frame, and which were left out of one, with why.
 #[derive(Debug, Clone, Default)]
 struct RoundLog {
@@ -530,7 +523,7 @@ fn push_hypotheses(
 ) {
     out.clear();
     for side in Side::BOTH {
-        let i = index(side);
+        let i = side.index();
         for (q, e) in shoulders[i].particles().iter().zip(elbows[i].particles()) {
             push_arm(out, torso, dims, side, q, *e);
         }

@@ -157,6 +157,11 @@ impl BodyDims {
         self.forearm_mm + 0.5 * self.hand_mm
     }
 
+    /// Shoulder joint to palm centre with the arm straight.
+    pub fn reach_mm(&self) -> f64 {
+        self.upper_arm_mm + self.palm_from_elbow_mm()
+    }
+
     /// The standing height implied by a head centre at `head_y_mm` above the floor: the head
     /// centre sits half a head below the crown.
     pub fn height_from_head_centre(head_y_mm: f64, p: &Proportions) -> f64 {

@@ -30,6 +30,14 @@ impl Side {
         }
     }
 
+    /// Index in `[left, right]` arrays.
+    pub fn index(self) -> usize {
+        match self {
+            Side::Left => 0,
+            Side::Right => 1,
+        }
+    }
+
     /// The other side.
     pub fn other(self) -> Side {
         match self {

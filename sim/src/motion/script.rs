@@ -11,7 +11,7 @@ use ww_model::body::Side;
 
 use super::standing_shoulders;
 use crate::scenario::{Arm, ArmAction, ArmChoice, Step, SubjectSpec};
-use crate::subject::{ArmDirs, BodyState, LegDirs, SubjectDims, side_index, solve_arm, yaw_rotation};
+use crate::subject::{ArmDirs, BodyState, LegDirs, SubjectDims, solve_arm, yaw_rotation};
 
 /// Longest cross-fade between two actions, s.
 const BLEND_S: f64 = 0.6;
@@ -130,7 +130,7 @@ impl ScriptMotion {
                     Arm::Right => Side::Right,
                 };
                 both(&|s| {
-                    if s == still_side { held[side_index(s)] } else { self.arm_action(*other, s, tau, root, yaw) }
+                    if s == still_side { held[s.index()] } else { self.arm_action(*other, s, tau, root, yaw) }
                 })
             }
             Step::Walk { .. } => both(&|s| walk_swing(s, tau, envelope(tau, secs))),
@@ -151,7 +151,7 @@ impl ScriptMotion {
     /// IK toward a palm target given in the yaw frame relative to the shoulder's own frame.
     fn palm_to(&self, side: Side, palm_world: DVec3, root: DVec3, yaw: f64, pole_local: DVec3) -> ArmDirs {
         let turn = yaw_rotation(yaw);
-        let shoulder = standing_shoulders(&self.dims, root, yaw)[side_index(side)];
+        let shoulder = standing_shoulders(&self.dims, root, yaw)[side.index()];
         let a =
             solve_arm(shoulder, palm_world, self.dims.upper_arm_mm, self.dims.palm_from_elbow_mm(), turn * pole_local);
         let back = turn.inverse();
@@ -161,7 +161,7 @@ impl ScriptMotion {
     fn rest_palm_world(&self, side: Side, root: DVec3, yaw: f64) -> DVec3 {
         let r = rest(side);
         let turn = yaw_rotation(yaw);
-        let shoulder = standing_shoulders(&self.dims, root, yaw)[side_index(side)];
+        let shoulder = standing_shoulders(&self.dims, root, yaw)[side.index()];
         shoulder + turn * (r.upper * self.dims.upper_arm_mm + r.fore * self.dims.palm_from_elbow_mm())
     }
 
@@ -179,7 +179,7 @@ impl ScriptMotion {
     }
 
     fn point(&self, side: Side, target: DVec3, root: DVec3, yaw: f64) -> ArmDirs {
-        let shoulder = standing_shoulders(&self.dims, root, yaw)[side_index(side)];
+        let shoulder = standing_shoulders(&self.dims, root, yaw)[side.index()];
         let d = yaw_rotation(yaw).inverse() * (target - shoulder).normalize_or(DVec3::NEG_Z);
         ArmDirs { upper: d, fore: d }
     }
