@@ -1,4 +1,4 @@
-//! With `[tracker] torso_lean`, the tracker's torso leans: a boxer holding the head forward of
+//! With `[tracker] torso_lean` (on by default), the tracker's torso leans: a boxer holding the head forward of
 //! the shoulders (the CMU clip's seconds 10 to 13, 30 to 55 degrees) is tracked with the
 //! shoulders behind the head, not straight below it as the thesis's upright model puts them.
 #![allow(clippy::unwrap_used)]
@@ -22,8 +22,8 @@ fn median(mut v: Vec<f64>) -> f64 {
 #[test]
 fn a_leaning_boxer_is_tracked_with_the_shoulders_behind_the_head() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    let mut booth = Booth::load(&root.join("config/booth.toml")).unwrap();
-    booth.file.tracker.torso_lean = true;
+    let booth = Booth::load(&root.join("config/booth.toml")).unwrap();
+    assert!(booth.file.tracker.torso_lean, "the lean is on by default");
     let scenario = root.join("config/scenarios/examples/boxer-leaning.toml");
     let run = evaluate(&booth, &scenario, &EvalOptions::default()).unwrap();
     // After the first second (the search and the height settling).

@@ -4,10 +4,12 @@
 //! elbows, one scoring round each) or the whole-body scheme, over SISR particle
 //! [`filter::Filter`]s on the [`spaces`]; the [`likelihood`] turns the cameras' pooled counts
 //! into scores; [`lengths`] measures the user online; [`proposals`] draw some arm explorers
-//! toward the places of the silhouettes' [`hull`] the estimate leaves unexplained. Each [`round`] of scoring goes through a
+//! toward the places of the silhouettes' [`hull`] the estimate leaves unexplained. The arms keep
+//! [`clearance`] of each other. Each [`round`] of scoring goes through a
 //! transport; the network side ([`node`], [`transport`]) is separate, so the logic runs the same
 //! against in-process agents.
 
+pub mod clearance;
 pub mod filter;
 pub mod hull;
 pub mod lengths;

@@ -14,6 +14,7 @@ use ww_model::wire::WireEllipsoid;
 
 pub use crate::round::{CameraReply, Particles, Round, Transport};
 
+use crate::clearance::{ArmCapsules, arm_capsules, clearance};
 use crate::filter::{Estimate, Filter, Regime};
 use crate::lengths::Lengths;
 use crate::likelihood::Pooled;
@@ -302,6 +303,12 @@ impl Tracker {
             self.shoulders[i].propagate(&yaw_velocity, t);
             self.elbows[i].explore_with(t);
         }
+        // Each arm's estimate before this frame's rounds, on this frame's root, as capsules:
+        // the other arm's hypotheses must keep clear of it.
+        let estimates = Side::BOTH.map(|side| {
+            let i = side.index();
+            arm_capsules(&torso, &dims, side, &self.shoulders[i].estimate, self.elbows[i].estimate)
+        });
         // The estimate before this frame's arm rounds, on this frame's root.
         let joints = self.proposals.is_some().then(|| forward(&dims, &self.pose(head_mm, yaw_rad, lean_rad)).joints);
         if let (Some(proposals), Some(joints)) = (&mut self.proposals, joints) {
@@ -317,6 +324,7 @@ impl Tracker {
         pool_arms(&round, self.ellipsoids.len() / ARM_PARTS, &mut self.pooled);
         let blocks = [self.shoulders[0].particles().len(), self.shoulders[1].particles().len()];
         arm_scores(&self.pooled, &blocks, lik, &mut self.scores, &mut self.part_scores);
+        self.keep_clear(&torso, &dims, &estimates);
         let (scores, parts) = (&self.scores, &self.part_scores);
         let mut from = 0;
         for i in 0..2 {
@@ -352,6 +360,7 @@ impl Tracker {
             lower_candidates.len(),
         ];
         arm_scores(&self.pooled, &blocks, lik, &mut self.scores, &mut self.part_scores);
+        self.keep_clear(&torso, &dims, &estimates);
         let (scores, parts) = (&self.scores, &self.part_scores);
         let mut from = 0;
         for i in 0..2 {
@@ -399,6 +408,29 @@ impl Tracker {
             ],
             cameras: Vec::new(),
             missing: Vec::new(),
+        }
+    }
+
+    /// Scales the arm hypotheses' scores (both sides' blocks, first in `scores`) by their
+    /// clearance from the other arm's estimate to the power `clearance_weight`. The in-view
+    /// part scores the tracking thresholds read stay as they are.
+    fn keep_clear(&mut self, torso: &TorsoFrame, dims: &BodyDims, estimates: &[ArmCapsules; 2]) {
+        let w = self.cfg.likelihood.clearance_weight;
+        if w == 0.0 {
+            return;
+        }
+        let mut from = 0;
+        for side in Side::BOTH {
+            let i = side.index();
+            let other = &estimates[side.other().index()];
+            let hypotheses = self.shoulders[i].particles().iter().zip(self.elbows[i].particles());
+            for (score, (q, e)) in self.scores[from..].iter_mut().zip(hypotheses) {
+                let c = clearance(&arm_capsules(torso, dims, side, q, *e), other);
+                if c < 1.0 {
+                    *score *= c.powf(w);
+                }
+            }
+            from += self.shoulders[i].particles().len();
         }
     }
 

@@ -99,6 +99,8 @@ fn bad_limits_body_and_tracker_values_are_named() {
     assert!(err.to_string().contains("499 elbow particles but 500 shoulder particles"), "{err}");
     let err = load_with(|t| t.replace("overlap_weight = 1.0", "overlap_weight = -1.0")).unwrap_err();
     assert!(err.to_string().contains("tracker.likelihood.overlap_weight"), "{err}");
+    let err = load_with(|t| t.replace("clearance_weight = 1.0", "clearance_weight = -0.5")).unwrap_err();
+    assert!(err.to_string().contains("tracker.likelihood.clearance_weight: -0.5 must be 0 or above"), "{err}");
     let err = load_with(|t| t.replace("share = 0.05", "share = 1.5")).unwrap_err();
     assert!(err.to_string().contains("tracker.proposals.share: 1.5 must be 0 to 1"), "{err}");
     let err = load_with(|t| t.replace("cell_mm = 100.0", "cell_mm = 5.0")).unwrap_err();

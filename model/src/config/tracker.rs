@@ -77,6 +77,11 @@ pub struct LikelihoodConfig {
     /// scores the arm's outline and inside only, as the thesis did.
     #[serde(default = "one")]
     pub overlap_weight: f64,
+    /// Exponent of an arm hypothesis's clearance from the other arm's estimate in the
+    /// decomposed scheme (axis distance over the sum of radii, capped at 1: limbs may touch but
+    /// not pass through each other); 0 lets an arm lie on the other's outline.
+    #[serde(default = "one")]
+    pub clearance_weight: f64,
     /// Best score above which the filter counts as tracking (the thesis's 1.7 on its scale).
     pub tracking_threshold: f64,
     /// Best score below which a part counts as not moving and holds (the thesis's 1.2).
@@ -158,6 +163,7 @@ impl Default for LikelihoodConfig {
             interior_weight: 0.5,
             body_weight: 0.5,
             overlap_weight: 1.0,
+            clearance_weight: one(),
             tracking_threshold: 0.35,
             zero_movement_threshold: 0.12,
             root_acquire_threshold: root_acquire(),
@@ -303,7 +309,7 @@ pub struct TrackerConfig {
     /// Track the torso's forward lean (the neck and shoulders behind a head held forward) as
     /// part of the root; off, the root is the thesis's upright torso (docs/tracker.md, "Torso
     /// lean").
-    #[serde(default)]
+    #[serde(default = "yes")]
     pub torso_lean: bool,
     /// Let each shoulder joint move off the model's place (forward and back, up and down, a
     /// little sideways) with its arm, placed by the arm's scores: the shoulder girdle's give,
@@ -352,7 +358,7 @@ impl Default for TrackerConfig {
             likelihood: LikelihoodConfig::default(),
             transition: TransitionConfig::default(),
             estimate_lengths: true,
-            torso_lean: false,
+            torso_lean: true,
             shoulder_offset: true,
             proposals: ProposalConfig::default(),
             smoothing_min_cutoff_hz: default_min_cutoff(),
@@ -412,6 +418,7 @@ impl TrackerConfig {
             ("likelihood.interior_weight", l.interior_weight),
             ("likelihood.body_weight", l.body_weight),
             ("likelihood.overlap_weight", l.overlap_weight),
+            ("likelihood.clearance_weight", l.clearance_weight),
             ("likelihood.root_above_weight", l.root_above_weight),
         ] {
             if !(w.is_finite() && w >= 0.0) {
