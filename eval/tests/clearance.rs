@@ -5,23 +5,15 @@
 //! 12 against 17 cm mean after the first second with the torso lean, measured when the
 //! clearance was added).
 #![allow(clippy::unwrap_used)]
-use std::path::Path;
+mod common;
 
-use ww_eval::run::{EvalOptions, EvalRun, evaluate};
-use ww_model::config::Booth;
-
-/// The run's mean hand error after the first second, cm.
-fn hand_error_cm(run: &EvalRun) -> f64 {
-    let hands: Vec<f64> = run.errors[30..].iter().flat_map(|e| e.hand_cm).collect();
-    hands.iter().sum::<f64>() / hands.len() as f64
-}
+use common::{hand_error_cm, shipped};
+use ww_eval::run::{EvalOptions, evaluate};
 
 #[test]
 fn arms_kept_clear_of_each_other_follow_the_cross_punches() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    let scenario = root.join("config/scenarios/mocap-punch.toml");
+    let (mut booth, scenario) = shipped("mocap-punch.toml");
     let opts = EvalOptions { max_frames: Some(160), ..EvalOptions::default() };
-    let mut booth = Booth::load(&root.join("config/booth.toml")).unwrap();
     assert!(booth.file.tracker.likelihood.clearance_weight > 0.0, "the clearance is on by default");
     let with = hand_error_cm(&evaluate(&booth, &scenario, &opts).unwrap());
     booth.file.tracker.likelihood.clearance_weight = 0.0;

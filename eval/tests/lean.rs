@@ -2,29 +2,22 @@
 //! the shoulders (the CMU clip's seconds 10 to 13, 30 to 55 degrees) is tracked with the
 //! shoulders behind the head, not straight below it as the thesis's upright model puts them.
 #![allow(clippy::unwrap_used)]
-use std::path::Path;
+mod common;
 
+use common::{median, shipped};
 use glam::DVec3;
 use ww_eval::run::{EvalOptions, evaluate};
 use ww_model::body::torso_yaw_and_lean;
-use ww_model::config::Booth;
 
 /// Forward lean of the shoulder line's midpoint under the head, degrees.
 fn lean_deg(head: [f64; 3], left: [f64; 3], right: [f64; 3]) -> f64 {
     torso_yaw_and_lean(head.into(), left.into(), right.into())[1].to_degrees()
 }
 
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
-
 #[test]
 fn a_leaning_boxer_is_tracked_with_the_shoulders_behind_the_head() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    let booth = Booth::load(&root.join("config/booth.toml")).unwrap();
+    let (booth, scenario) = shipped("examples/boxer-leaning.toml");
     assert!(booth.file.tracker.torso_lean, "the lean is on by default");
-    let scenario = root.join("config/scenarios/examples/boxer-leaning.toml");
     let run = evaluate(&booth, &scenario, &EvalOptions::default()).unwrap();
     // After the first second (the search and the height settling).
     let settled = &run.errors[30..];

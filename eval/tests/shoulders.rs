@@ -6,16 +6,11 @@
 //! hands were 10.1 against 8.2 cm with the lean (shoulder joints 68 against 96 mm), so the
 //! test takes the whole clip.
 #![allow(clippy::unwrap_used)]
-use std::path::Path;
+mod common;
 
+use common::{hand_error_cm, median, shipped};
 use glam::DVec3;
 use ww_eval::run::{EvalOptions, EvalRun, evaluate};
-use ww_model::config::Booth;
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
 
 /// The run's shoulder joints' median error and mean hand error after the first second, mm.
 fn errors(run: &EvalRun) -> (f64, f64) {
@@ -24,16 +19,13 @@ fn errors(run: &EvalRun) -> (f64, f64) {
         .iter()
         .flat_map(|e| e.shoulders_mm.iter().map(|s| DVec3::from(s[0]).distance(DVec3::from(s[1]))))
         .collect();
-    let hands: Vec<f64> = settled.iter().flat_map(|e| e.hand_cm.iter().map(|cm| cm * 10.0)).collect();
-    (median(shoulders), hands.iter().sum::<f64>() / hands.len() as f64)
+    (median(shoulders), hand_error_cm(run) * 10.0)
 }
 
 #[test]
 fn a_punching_boxers_arms_place_their_own_shoulders() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    let scenario = root.join("config/scenarios/mocap-punch.toml");
+    let (mut booth, scenario) = shipped("mocap-punch.toml");
     let opts = EvalOptions::default();
-    let mut booth = Booth::load(&root.join("config/booth.toml")).unwrap();
     booth.file.tracker.shoulder_offset = false;
     let (fixed_shoulder, fixed_hand) = errors(&evaluate(&booth, &scenario, &opts).unwrap());
     booth.file.tracker.shoulder_offset = true;
