@@ -10,9 +10,7 @@
 //! through is not).
 
 use glam::DVec3;
-use ww_model::body::{BodyDims, Side, TorsoFrame, lower_arm, upper_arm, wrist_and_palm};
-
-use crate::spaces::Shoulder;
+use ww_model::body::{BodyDims, Segment, wrist_and_palm};
 
 /// A limb as a capsule: the segment from its joint to its end and its radius, mm.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -28,19 +26,11 @@ pub struct Capsule {
 /// An arm's upper arm and lower arm with hand.
 pub type ArmCapsules = [Capsule; 2];
 
-/// The capsules of one arm hypothesis: the upper arm, and the forearm from the elbow to the
-/// wrist. The hands are left out: they may come together (clay's hands hold a ball between
-/// them, palm centres 14 cm apart, where the model's hand ellipsoids would overlap).
-pub fn arm_capsules(
-    torso: &TorsoFrame,
-    dims: &BodyDims,
-    side: Side,
-    shoulder: &Shoulder,
-    elbow: glam::DQuat,
-) -> ArmCapsules {
-    let upper = upper_arm(torso, dims, side, shoulder.swing, shoulder.offset_mm);
-    let lower = lower_arm(&upper, dims, side, elbow);
-    let (wrist_mm, _) = wrist_and_palm(&lower, dims);
+/// The capsules of one arm hypothesis, from its segments: the upper arm, and the forearm from
+/// the elbow to the wrist. The hands are left out: they may come together (clay's hands hold a
+/// ball between them, palm centres 14 cm apart, where the model's hand ellipsoids would overlap).
+pub fn arm_capsules(upper: &Segment, lower: &Segment, dims: &BodyDims) -> ArmCapsules {
+    let (wrist_mm, _) = wrist_and_palm(lower, dims);
     [
         Capsule { start_mm: upper.start_mm, end_mm: upper.end_mm, radius_mm: 0.5 * dims.upper_arm_width_mm },
         Capsule { start_mm: lower.start_mm, end_mm: wrist_mm, radius_mm: 0.5 * dims.lower_arm_width_mm },

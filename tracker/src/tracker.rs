@@ -5,7 +5,7 @@
 
 use glam::{DQuat, DVec3};
 use ww_model::body::{
-    BodyDims, JointLimits, Joints, Proportions, Side, TorsoFrame, UpperBodyPose, forward, lower_arm, upper_arm,
+    BodyDims, JointLimits, Joints, Proportions, Segment, Side, TorsoFrame, UpperBodyPose, forward, lower_arm, upper_arm,
 };
 use ww_model::camera::PinholeCamera;
 use ww_model::config::{Booth, Scheme, TrackerConfig, TransitionConfig, WholeEstimate};
@@ -75,6 +75,8 @@ pub struct Tracker {
     proposals: Option<Proposals>,
     lengths: Lengths,
     ellipsoids: Vec<WireEllipsoid>,
+    /// The arm hypotheses of the last arm round as capsules (in the order of their ellipsoids).
+    capsules: Vec<ArmCapsules>,
     pooled: Vec<Pooled>,
     above: Vec<Pooled>,
     /// Cameras whose view of the space above the head counts (None: every camera).
@@ -199,6 +201,7 @@ impl Tracker {
             proportions,
             cfg,
             ellipsoids: Vec::new(),
+            capsules: Vec::new(),
             pooled: Vec::new(),
             above: Vec::new(),
             side_cameras: None,
@@ -307,7 +310,9 @@ impl Tracker {
         // the other arm's hypotheses must keep clear of it.
         let estimates = Side::BOTH.map(|side| {
             let i = side.index();
-            arm_capsules(&torso, &dims, side, &self.shoulders[i].estimate, self.elbows[i].estimate)
+            let [upper, lower] =
+                arm_segments(&torso, &dims, side, &self.shoulders[i].estimate, self.elbows[i].estimate);
+            arm_capsules(&upper, &lower, &dims)
         });
         // The estimate before this frame's arm rounds, on this frame's root.
         let joints = self.proposals.is_some().then(|| forward(&dims, &self.pose(head_mm, yaw_rad, lean_rad)).joints);
@@ -317,14 +322,14 @@ impl Tracker {
             let round = proposals.propose(frame, transport, &torso, &dims, &joints, [(ls, le), (rs, re)], t);
             self.log.note(&round);
         }
-        push_hypotheses(&mut self.ellipsoids, &torso, &dims, &self.shoulders, &self.elbows);
+        push_hypotheses(&mut self.ellipsoids, &mut self.capsules, &torso, &dims, &self.shoulders, &self.elbows);
         let shared = torso_parts(&torso, &dims);
         let round = transport.round(frame, Particles::whole(&shared, ARM_PARTS as u16, &self.ellipsoids));
         self.log.note(&round);
         pool_arms(&round, self.ellipsoids.len() / ARM_PARTS, &mut self.pooled);
         let blocks = [self.shoulders[0].particles().len(), self.shoulders[1].particles().len()];
         arm_scores(&self.pooled, &blocks, lik, &mut self.scores, &mut self.part_scores);
-        self.keep_clear(&torso, &dims, &estimates);
+        self.keep_clear(&estimates);
         let (scores, parts) = (&self.scores, &self.part_scores);
         let mut from = 0;
         for i in 0..2 {
@@ -340,7 +345,7 @@ impl Tracker {
             self.elbows[side.index()].propagate(&parent, t);
         }
         let lower_candidates = self.lengths.lower_candidates();
-        push_hypotheses(&mut self.ellipsoids, &torso, &dims, &self.shoulders, &self.elbows);
+        push_hypotheses(&mut self.ellipsoids, &mut self.capsules, &torso, &dims, &self.shoulders, &self.elbows);
         let candidates_from = self.ellipsoids.len() / ARM_PARTS;
         for side in Side::BOTH {
             let i = side.index();
@@ -360,7 +365,7 @@ impl Tracker {
             lower_candidates.len(),
         ];
         arm_scores(&self.pooled, &blocks, lik, &mut self.scores, &mut self.part_scores);
-        self.keep_clear(&torso, &dims, &estimates);
+        self.keep_clear(&estimates);
         let (scores, parts) = (&self.scores, &self.part_scores);
         let mut from = 0;
         for i in 0..2 {
@@ -411,26 +416,21 @@ impl Tracker {
         }
     }
 
-    /// Scales the arm hypotheses' scores (both sides' blocks, first in `scores`) by their
-    /// clearance from the other arm's estimate to the power `clearance_weight`. The in-view
-    /// part scores the tracking thresholds read stay as they are.
-    fn keep_clear(&mut self, torso: &TorsoFrame, dims: &BodyDims, estimates: &[ArmCapsules; 2]) {
+    /// Scales the arm hypotheses' scores (both sides' blocks, first in `scores`, in the order
+    /// of `capsules`) by their clearance from the other arm's estimate to the power
+    /// `clearance_weight`. The in-view part scores the tracking thresholds read stay as they are.
+    fn keep_clear(&mut self, estimates: &[ArmCapsules; 2]) {
         let w = self.cfg.likelihood.clearance_weight;
         if w == 0.0 {
             return;
         }
-        let mut from = 0;
-        for side in Side::BOTH {
-            let i = side.index();
-            let other = &estimates[side.other().index()];
-            let hypotheses = self.shoulders[i].particles().iter().zip(self.elbows[i].particles());
-            for (score, (q, e)) in self.scores[from..].iter_mut().zip(hypotheses) {
-                let c = clearance(&arm_capsules(torso, dims, side, q, *e), other);
-                if c < 1.0 {
-                    *score *= c.powf(w);
-                }
+        let left = self.shoulders[Side::Left.index()].particles().len();
+        for (k, (score, arm)) in self.scores.iter_mut().zip(&self.capsules).enumerate() {
+            let side = if k < left { Side::Left } else { Side::Right };
+            let c = clearance(arm, &estimates[side.other().index()]);
+            if c < 1.0 {
+                *score *= c.powf(w);
             }
-            from += self.shoulders[i].particles().len();
         }
     }
 
@@ -531,7 +531,14 @@ fn arm_pose(shoulder: &Shoulder, elbow: DQuat) -> ww_model::body::ArmPose {
     ww_model::body::ArmPose { shoulder: shoulder.swing, elbow, shoulder_offset_mm: shoulder.offset_mm }
 }
 
-/// One arm hypothesis as [`ARM_PARTS`] ellipsoids.
+/// One arm hypothesis's upper arm and lower arm with hand.
+fn arm_segments(torso: &TorsoFrame, dims: &BodyDims, side: Side, shoulder: &Shoulder, elbow: DQuat) -> [Segment; 2] {
+    let upper = upper_arm(torso, dims, side, shoulder.swing, shoulder.offset_mm);
+    let lower = lower_arm(&upper, dims, side, elbow);
+    [upper, lower]
+}
+
+/// One arm hypothesis as [`ARM_PARTS`] ellipsoids; returns its segments.
 fn push_arm(
     out: &mut Vec<WireEllipsoid>,
     torso: &TorsoFrame,
@@ -539,25 +546,29 @@ fn push_arm(
     side: Side,
     shoulder: &Shoulder,
     elbow: DQuat,
-) {
-    let upper = upper_arm(torso, dims, side, shoulder.swing, shoulder.offset_mm);
-    out.push((&upper.part).into());
-    out.push((&lower_arm(&upper, dims, side, elbow).part).into());
+) -> [Segment; 2] {
+    let segments = arm_segments(torso, dims, side, shoulder, elbow);
+    out.extend(segments.each_ref().map(|s| WireEllipsoid::from(&s.part)));
+    segments
 }
 
-/// Every arm hypothesis of both sides (shoulder particle i with elbow particle i), into `out`.
+/// Every arm hypothesis of both sides (shoulder particle i with elbow particle i): its
+/// ellipsoids into `ellipsoids` and its capsules into `capsules`, both cleared first.
 fn push_hypotheses(
-    out: &mut Vec<WireEllipsoid>,
+    ellipsoids: &mut Vec<WireEllipsoid>,
+    capsules: &mut Vec<ArmCapsules>,
     torso: &TorsoFrame,
     dims: &BodyDims,
     shoulders: &[Filter<ShoulderSpace>; 2],
     elbows: &[Filter<SwingSpace>; 2],
 ) {
-    out.clear();
+    ellipsoids.clear();
+    capsules.clear();
     for side in Side::BOTH {
         let i = side.index();
         for (q, e) in shoulders[i].particles().iter().zip(elbows[i].particles()) {
-            push_arm(out, torso, dims, side, q, *e);
+            let [upper, lower] = push_arm(ellipsoids, torso, dims, side, q, *e);
+            capsules.push(arm_capsules(&upper, &lower, dims));
         }
     }
 }
