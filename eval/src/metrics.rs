@@ -71,6 +71,9 @@ pub struct FrameErrors {
     pub palms_mm: [[[f64; 3]; 2]; 2],
     /// The same for the shoulder joints (where the torso's yaw put them).
     pub shoulders_mm: [[[f64; 3]; 2]; 2],
+    /// Error of the shoulder line's direction about the vertical, degrees (0 to 180): how far
+    /// the torso's yaw and the shoulder joints' offsets turned it from the true one.
+    pub shoulder_yaw_deg: f64,
     /// Whether the tracker said it tracked.
     pub tracking: bool,
     /// The tracker's best scores: root, left and right shoulder, left and right elbow.
@@ -110,9 +113,22 @@ pub fn frame_errors(
         head_mm: [estimate.head, truth.head].map(tenth_mm),
         palms_mm: [Side::Left, Side::Right].map(|side| [estimate.palm(side), truth.palm(side)].map(tenth_mm)),
         shoulders_mm: [Side::Left, Side::Right].map(|side| [estimate.arm(side).0, truth.arm(side).0].map(tenth_mm)),
+        shoulder_yaw_deg: shoulder_yaw_error_deg(estimate, truth),
         tracking,
         best_scores,
     }
+}
+
+/// The angle about the vertical (y) between two joint sets' shoulder lines, left to right,
+/// degrees in 0..=180 (0 when a line is vertical: no direction to compare).
+fn shoulder_yaw_error_deg(estimate: &Joints, truth: &Joints) -> f64 {
+    let heading = |j: &Joints| {
+        let d = j.right_shoulder - j.left_shoulder;
+        (d.x != 0.0 || d.z != 0.0).then(|| d.z.atan2(d.x))
+    };
+    let (Some(e), Some(t)) = (heading(estimate), heading(truth)) else { return 0.0 };
+    let diff = (e - t).rem_euclid(std::f64::consts::TAU);
+    diff.min(std::f64::consts::TAU - diff).to_degrees()
 }
 
 /// The summary of a run.
@@ -132,6 +148,8 @@ pub struct Summary {
     pub angle_error_deg: Distribution,
     /// Head error, cm.
     pub head_error_cm: Distribution,
+    /// Shoulder line's yaw error, degrees (the torso's turn; `within_*` are 5 to 20 degrees).
+    pub shoulder_yaw_error_deg: Distribution,
     /// Share of frames the tracker tracked.
     pub tracking_share: f64,
     /// Lost tracks.
@@ -185,6 +203,7 @@ impl Summary {
         let hands: Vec<f64> = errors.iter().flat_map(|e| e.hand_cm).collect();
         let angles: Vec<f64> = errors.iter().flat_map(|e| e.angle_deg).collect();
         let heads: Vec<f64> = errors.iter().map(|e| e.head_cm).collect();
+        let yaws: Vec<f64> = errors.iter().map(|e| e.shoulder_yaw_deg).collect();
         Self {
             scenario: scenario.to_owned(),
             scheme: scheme.to_owned(),
@@ -193,6 +212,7 @@ impl Summary {
             hand_error_cm: Distribution::of(&hands),
             angle_error_deg: Distribution::of(&angles),
             head_error_cm: Distribution::of(&heads),
+            shoulder_yaw_error_deg: Distribution::of(&yaws),
             tracking_share: errors.iter().filter(|e| e.tracking).count() as f64 / errors.len().max(1) as f64,
             losses,
             fps: fps.0,
@@ -253,5 +273,25 @@ mod tests {
         assert!((d.mean - 10.6).abs() < 1e-12);
         assert_eq!((d.within_5, d.within_10, d.within_15, d.within_20), (0.4, 0.6, 0.8, 0.8));
         assert_eq!(d.median, 6.0);
+    }
+
+    #[test]
+    fn the_shoulder_yaw_error_is_the_turn_about_the_vertical() {
+        use glam::{DQuat, DVec3};
+        let joints = |yaw_deg: f64, lift_mm: f64| {
+            let turn = DQuat::from_rotation_y(yaw_deg.to_radians());
+            let mut j = Joints::from_array([DVec3::ZERO; 10]);
+            j.left_shoulder = turn * DVec3::new(-200.0, 1400.0, 0.0);
+            j.right_shoulder = turn * DVec3::new(200.0, 1400.0 + lift_mm, 0.0);
+            j
+        };
+        let err = |a: &Joints, b: &Joints| shoulder_yaw_error_deg(a, b);
+        assert!(err(&joints(0.0, 0.0), &joints(0.0, 0.0)).abs() < 1e-9);
+        // A raised shoulder tilts the line but does not turn it.
+        assert!(err(&joints(0.0, 80.0), &joints(0.0, 0.0)).abs() < 1e-9);
+        assert!((err(&joints(35.0, 0.0), &joints(-60.0, 0.0)) - 95.0).abs() < 1e-9);
+        // Across the wrap: 170 and -170 are 20 degrees apart; a line turned round is 180 off.
+        assert!((err(&joints(170.0, 0.0), &joints(-170.0, 0.0)) - 20.0).abs() < 1e-9);
+        assert!((err(&joints(180.0, 0.0), &joints(0.0, 0.0)) - 180.0).abs() < 1e-9);
     }
 }

@@ -60,6 +60,13 @@ pub fn tables(s: &Summary) -> String {
         "  head error                   mean {:.2} cm, 95% within {:.2} cm",
         s.head_error_cm.mean, s.head_error_cm.p95
     );
+    let yaw = &s.shoulder_yaw_error_deg;
+    let _ = writeln!(
+        out,
+        "  shoulder line's yaw error    mean {:.1} deg, {} of frames more than 20 deg off",
+        yaw.mean,
+        pct(1.0 - yaw.within_20).trim()
+    );
     let _ = writeln!(
         out,
         "  speed                        {:.1} fps tracker ({:.1} fps with rendering), {} {per}; thesis {:.1} fps with {}",

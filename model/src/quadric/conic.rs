@@ -178,39 +178,39 @@ impl Conic {
         let inv_a = 1.0 / self.a;
         let (c0, c1) = (-self.d * inv_a, -self.b * inv_a);
         let (k0, k1, k2) = (self.f * inv_a, 2.0 * self.e * inv_a, self.c * inv_a);
+        // Two passes over blocks of rows: the arithmetic first, with nothing but floating
+        // point in the loop so it runs two rows an instruction (the square roots included;
+        // they were this loop's latency), then the checks and the spans row by row. The same
+        // operations in the same order as one pass: the same bits.
+        let mut rows = RowRoots::default();
         let mut top = None;
-        for row in lo..hi {
-            let v = f64::from(row);
-            // No mul_add: without FMA in the target it is a library call.
-            let centre = c1 * v + c0;
-            let k = (k2 * v + k1) * v + k0;
-            let h2 = centre * centre - k;
-            let guard = 1e-9 * (centre * centre + k.abs());
-            let span = if h2 < -guard {
-                None
-            } else if h2 <= guard {
-                self.row_span(row).map(|s| (s.first_col, s.last_col))
-            } else {
-                let half = h2.sqrt();
-                let (u1, u2) = (centre - half, centre + half);
-                // The nearest integer by the round-to-nearest of adding 1.5 * 2^52 (exact for
-                // |u| < 2^51; here |u| < 2e5): no float-to-int conversion on the way, whose
-                // saturation checks and latency were this loop's cost (floor is a library call
-                // without SSE4.1 on x86-64).
-                const ROUND: f64 = 6_755_399_441_055_744.0;
-                let nearest = |u: f64| (u + ROUND) - ROUND;
-                let (n1, n2) = (nearest(u1), nearest(u2));
-                if !(centre.abs() < 1e5 && half < 1e5) || (u1 - n1).abs() < 1e-6 || (u2 - n2).abs() < 1e-6 {
+        let mut start = lo;
+        while start < hi {
+            let n = ((hi - start) as usize).min(ROW_BLOCK);
+            rows.compute(start, n, [c0, c1], [k0, k1, k2]);
+            for i in 0..n {
+                let row = start + i as i32;
+                let (h2, guard) = (rows.h2[i], rows.guard[i]);
+                let span = if h2 < -guard {
+                    None
+                } else if h2 <= guard {
                     self.row_span(row).map(|s| (s.first_col, s.last_col))
                 } else {
-                    let floor = |u: f64, n: f64| (if n > u { n - 1.0 } else { n }) as i32;
-                    let (first, last) = (floor(u1, n1) + 1, floor(u2, n2));
-                    (first <= last).then_some((first, last))
+                    let (centre, half) = (rows.centre[i], rows.half[i]);
+                    let (u1, u2, n1, n2) = (rows.u1[i], rows.u2[i], rows.n1[i], rows.n2[i]);
+                    if !(centre.abs() < 1e5 && half < 1e5) || (u1 - n1).abs() < 1e-6 || (u2 - n2).abs() < 1e-6 {
+                        self.row_span(row).map(|s| (s.first_col, s.last_col))
+                    } else {
+                        let floor = |u: f64, n: f64| (if n > u { n - 1.0 } else { n }) as i32;
+                        let (first, last) = (floor(u1, n1) + 1, floor(u2, n2));
+                        (first <= last).then_some((first, last))
+                    }
+                };
+                if let Some(span) = span {
+                    push_span(out, *top.get_or_insert(row), row, span);
                 }
-            };
-            if let Some(span) = span {
-                push_span(out, *top.get_or_insert(row), row, span);
             }
+            start += n as i32;
         }
         top.unwrap_or(0)
     }
@@ -233,6 +233,61 @@ impl Conic {
     pub fn column_spans(&self, width: u32) -> impl Iterator<Item = ColumnSpan> + '_ {
         let (lo, hi) = clipped_range(self.column_extent(), width);
         (lo..hi).filter_map(move |col| self.column_span(col))
+    }
+}
+
+/// Rows [`Conic::row_spans_into`] computes at a time.
+const ROW_BLOCK: usize = 32;
+
+/// One block of rows' roots: per row the centre `c`, `h^2 = c^2 - k`, the ill-conditioning
+/// guard, the half-width and the roots with their nearest integers.
+#[derive(Debug)]
+struct RowRoots {
+    centre: [f64; ROW_BLOCK],
+    h2: [f64; ROW_BLOCK],
+    guard: [f64; ROW_BLOCK],
+    half: [f64; ROW_BLOCK],
+    u1: [f64; ROW_BLOCK],
+    u2: [f64; ROW_BLOCK],
+    n1: [f64; ROW_BLOCK],
+    n2: [f64; ROW_BLOCK],
+}
+
+impl Default for RowRoots {
+    fn default() -> Self {
+        let z = [0.0; ROW_BLOCK];
+        Self { centre: z, h2: z, guard: z, half: z, u1: z, u2: z, n1: z, n2: z }
+    }
+}
+
+impl RowRoots {
+    /// Rows `first..first + n` (`n <= ROW_BLOCK`) of `c(v) = c1 v + c0`, `k(v) = (k2 v + k1) v + k0`.
+    #[inline]
+    fn compute(&mut self, first: i32, n: usize, [c0, c1]: [f64; 2], [k0, k1, k2]: [f64; 3]) {
+        // The nearest integer by the round-to-nearest of adding 1.5 * 2^52 (exact for |u| <
+        // 2^51; here |u| < 2e5 where it is used): no float-to-int conversion on the way, whose
+        // saturation checks and latency were this loop's cost (floor is a library call without
+        // SSE4.1 on x86-64).
+        const ROUND: f64 = 6_755_399_441_055_744.0;
+        let n = n.min(ROW_BLOCK);
+        for i in 0..n {
+            let v = f64::from(first) + i as f64;
+            // No mul_add: without FMA in the target it is a library call.
+            let centre = c1 * v + c0;
+            let k = (k2 * v + k1) * v + k0;
+            let h2 = centre * centre - k;
+            // Rows with h2 <= 0 never read the half-width: max keeps the root a number.
+            let half = h2.max(0.0).sqrt();
+            let (u1, u2) = (centre - half, centre + half);
+            self.centre[i] = centre;
+            self.h2[i] = h2;
+            self.guard[i] = 1e-9 * (centre * centre + k.abs());
+            self.half[i] = half;
+            self.u1[i] = u1;
+            self.u2[i] = u2;
+            self.n1[i] = (u1 + ROUND) - ROUND;
+            self.n2[i] = (u2 + ROUND) - ROUND;
+        }
     }
 }
 
