@@ -15,7 +15,7 @@ use ww_model::config::{LikelihoodConfig, TransitionConfig};
 use ww_model::rng::Rng;
 
 use crate::likelihood::weights;
-use crate::particles::{adapted_keep, heaviest_cluster, systematic};
+use crate::particles::{ClusterScratch, adapted_keep, heaviest_cluster, systematic};
 
 /// A state space: sampling, the transition, distances and averages.
 pub trait Space {
@@ -122,7 +122,7 @@ pub struct Filter<S: Space> {
     /// Where the last update's particles came from (identity when it did not resample).
     origin: Vec<usize>,
     keep: Vec<bool>,
-    order: Vec<usize>,
+    cluster: ClusterScratch,
     members: Vec<usize>,
 }
 
@@ -158,7 +158,7 @@ impl<S: Space> Filter<S> {
             indices: Vec::new(),
             origin: Vec::new(),
             keep: Vec::new(),
-            order: Vec::new(),
+            cluster: ClusterScratch::default(),
             members: Vec::new(),
         }
     }
@@ -345,7 +345,7 @@ impl<S: Space> Filter<S> {
                     estimate_weights,
                     |a, b| space.distance(&particles[a], &particles[b]),
                     space.cluster_radius(),
-                    &mut self.order,
+                    &mut self.cluster,
                     &mut self.members,
                 );
                 self.space.mean(&self.particles, estimate_weights, &self.members)

@@ -35,21 +35,32 @@ pub fn adapted_keep(weights: &[f64], keep: &mut Vec<bool>) {
     keep.extend(weights.iter().map(|&w| best - w <= 1.0 / n));
 }
 
+/// The buffers [`heaviest_cluster`] reuses from frame to frame.
+#[derive(Debug, Clone, Default)]
+pub struct ClusterScratch {
+    order: Vec<usize>,
+    /// Seeds and their summed weights.
+    seeds: Vec<(usize, f64)>,
+    member_of: Vec<usize>,
+}
+
 /// Clusters particles around local maxima (heaviest first; a particle joins the first cluster
 /// whose seed is within `radius`), returning the member indices of the heaviest cluster.
 pub fn heaviest_cluster(
     weights: &[f64],
     distance: impl Fn(usize, usize) -> f64,
     radius: f64,
-    order: &mut Vec<usize>,
+    scratch: &mut ClusterScratch,
     out: &mut Vec<usize>,
 ) {
+    let ClusterScratch { order, seeds, member_of } = scratch;
     order.clear();
     order.extend(0..weights.len());
     order.sort_by(|&a, &b| weights[b].total_cmp(&weights[a]));
-    // Seeds and their summed weights; particles are assigned in weight order.
-    let mut seeds: Vec<(usize, f64)> = Vec::new();
-    let mut member_of = vec![usize::MAX; weights.len()];
+    // Particles are assigned in weight order.
+    seeds.clear();
+    member_of.clear();
+    member_of.resize(weights.len(), usize::MAX);
     for &i in order.iter() {
         match seeds.iter().position(|&(s, _)| distance(s, i) <= radius) {
             Some(c) => {
@@ -99,8 +110,11 @@ mod tests {
         // One tall particle at 0, a broad mode of five at 10.
         let pos: [f64; 6] = [0.0, 10.0, 10.5, 9.5, 10.2, 9.8];
         let w = [0.3, 0.14, 0.14, 0.14, 0.14, 0.14];
-        let (mut order, mut out) = (Vec::new(), Vec::new());
-        heaviest_cluster(&w, |a, b| (pos[a] - pos[b]).abs(), 2.0, &mut order, &mut out);
+        let (mut scratch, mut out) = (ClusterScratch::default(), Vec::new());
+        heaviest_cluster(&w, |a, b| (pos[a] - pos[b]).abs(), 2.0, &mut scratch, &mut out);
         assert_eq!(out, [1, 2, 3, 4, 5]);
+        // The buffers are reused: a second, smaller set gives its own answer.
+        heaviest_cluster(&w[..2], |a, b| (pos[a] - pos[b]).abs(), 2.0, &mut scratch, &mut out);
+        assert_eq!(out, [0]);
     }
 }
