@@ -178,9 +178,9 @@ impl Conic {
         let inv_a = 1.0 / self.a;
         let (c0, c1) = (-self.d * inv_a, -self.b * inv_a);
         let (k0, k1, k2) = (self.f * inv_a, 2.0 * self.e * inv_a, self.c * inv_a);
-        // Two passes over blocks of rows: the arithmetic first, with nothing but floating
-        // point in the loop so it runs two rows an instruction (the square roots included;
-        // they were this loop's latency), then the checks and the spans row by row. The same
+        // Two passes over blocks of rows: the quadratic and its square root first, with nothing
+        // but floating point in the loop so it runs two rows an instruction (sqrtpd; the square
+        // roots were this loop's latency), then the roots, the checks and the spans row by row. The same
         // operations in the same order as one pass: the same bits.
         let mut rows = RowRoots::default();
         let mut top = None;
@@ -197,7 +197,8 @@ impl Conic {
                     self.row_span(row).map(|s| (s.first_col, s.last_col))
                 } else {
                     let (centre, half) = (rows.centre[i], rows.half[i]);
-                    let (u1, u2, n1, n2) = (rows.u1[i], rows.u2[i], rows.n1[i], rows.n2[i]);
+                    let (u1, u2) = (centre - half, centre + half);
+                    let (n1, n2) = (nearest(u1), nearest(u2));
                     if !(centre.abs() < 1e5 && half < 1e5) || (u1 - n1).abs() < 1e-6 || (u2 - n2).abs() < 1e-6 {
                         self.row_span(row).map(|s| (s.first_col, s.last_col))
                     } else {
@@ -239,24 +240,20 @@ impl Conic {
 /// Rows [`Conic::row_spans_into`] computes at a time.
 const ROW_BLOCK: usize = 32;
 
-/// One block of rows' roots: per row the centre `c`, `h^2 = c^2 - k`, the ill-conditioning
-/// guard, the half-width and the roots with their nearest integers.
+/// One block of rows: per row the centre `c`, `h^2 = c^2 - k`, the ill-conditioning guard and
+/// the half-width (the roots are `c -+ half`).
 #[derive(Debug)]
 struct RowRoots {
     centre: [f64; ROW_BLOCK],
     h2: [f64; ROW_BLOCK],
     guard: [f64; ROW_BLOCK],
     half: [f64; ROW_BLOCK],
-    u1: [f64; ROW_BLOCK],
-    u2: [f64; ROW_BLOCK],
-    n1: [f64; ROW_BLOCK],
-    n2: [f64; ROW_BLOCK],
 }
 
 impl Default for RowRoots {
     fn default() -> Self {
         let z = [0.0; ROW_BLOCK];
-        Self { centre: z, h2: z, guard: z, half: z, u1: z, u2: z, n1: z, n2: z }
+        Self { centre: z, h2: z, guard: z, half: z }
     }
 }
 
@@ -264,11 +261,6 @@ impl RowRoots {
     /// Rows `first..first + n` (`n <= ROW_BLOCK`) of `c(v) = c1 v + c0`, `k(v) = (k2 v + k1) v + k0`.
     #[inline]
     fn compute(&mut self, first: i32, n: usize, [c0, c1]: [f64; 2], [k0, k1, k2]: [f64; 3]) {
-        // The nearest integer by the round-to-nearest of adding 1.5 * 2^52 (exact for |u| <
-        // 2^51; here |u| < 2e5 where it is used): no float-to-int conversion on the way, whose
-        // saturation checks and latency were this loop's cost (floor is a library call without
-        // SSE4.1 on x86-64).
-        const ROUND: f64 = 6_755_399_441_055_744.0;
         let n = n.min(ROW_BLOCK);
         for i in 0..n {
             let v = f64::from(first) + i as f64;
@@ -277,18 +269,21 @@ impl RowRoots {
             let k = (k2 * v + k1) * v + k0;
             let h2 = centre * centre - k;
             // Rows with h2 <= 0 never read the half-width: max keeps the root a number.
-            let half = h2.max(0.0).sqrt();
-            let (u1, u2) = (centre - half, centre + half);
             self.centre[i] = centre;
             self.h2[i] = h2;
             self.guard[i] = 1e-9 * (centre * centre + k.abs());
-            self.half[i] = half;
-            self.u1[i] = u1;
-            self.u2[i] = u2;
-            self.n1[i] = (u1 + ROUND) - ROUND;
-            self.n2[i] = (u2 + ROUND) - ROUND;
+            self.half[i] = h2.max(0.0).sqrt();
         }
     }
+}
+
+/// The nearest integer by the round-to-nearest of adding 1.5 * 2^52 (exact for |u| < 2^51; the
+/// sweep uses it below 2e5): no float-to-int conversion on the way, whose saturation checks and
+/// latency were the sweep's cost (floor is a library call without SSE4.1 on x86-64).
+#[inline]
+fn nearest(u: f64) -> f64 {
+    const ROUND: f64 = 6_755_399_441_055_744.0;
+    (u + ROUND) - ROUND
 }
 
 /// Puts `span` at row `row` of spans starting at row `top`, empty rows before it as `(1, 0)`.
