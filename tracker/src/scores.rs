@@ -51,7 +51,7 @@ pub(crate) fn arm_scores(
 ) {
     out.clear();
     parts.clear();
-    let in_view = LikelihoodConfig { occluded_weight: 0.0, ..*lik };
+    let in_view = in_view(lik);
     let mut from = 0;
     for &n in blocks {
         let block = &pooled[from.min(pooled.len())..(from + n).min(pooled.len())];
@@ -63,6 +63,20 @@ pub(crate) fn arm_scores(
         }
         from += n;
     }
+}
+
+/// The likelihood of what is in view: hidden boundary pixels not counted.
+fn in_view(lik: &LikelihoodConfig) -> LikelihoodConfig {
+    LikelihoodConfig { occluded_weight: 0.0, ..*lik }
+}
+
+/// What the whole-body filter's thresholds read, per particle: the six parts' pooled score of
+/// what is in view (hidden boundary not counted, no `L_body`), the arms' rule
+/// ([`arm_scores`]).
+pub(crate) fn whole_judged_scores(pooled: &[Pooled], lik: &LikelihoodConfig, out: &mut Vec<f64>) {
+    let in_view = in_view(lik);
+    out.clear();
+    out.extend(pooled.iter().map(|p| p.score(&in_view)));
 }
 
 /// The root particles' scores into `scores`: head and shoulders pooled over cameras (into
@@ -201,6 +215,38 @@ mod tests {
         bad.replies[0].scores.parts.pop();
         root_scores(&bad, 2, &lik, None, [&mut pooled, &mut above], &mut scores);
         assert_eq!(pooled[0].boundary, 300);
+    }
+
+    #[test]
+    fn the_whole_body_filter_is_judged_by_what_is_in_view() {
+        // A pose whose torso outline is half hidden by the arms, covering 60 % of the region.
+        let pose = Pooled {
+            boundary: 600,
+            matched: 480,
+            occluded: 400,
+            inside: 5000,
+            inside_feature: 4500,
+            body_inside: 5000,
+            body_feature: 4500,
+            feature_total: 7500,
+        };
+        let lik = LikelihoodConfig {
+            interior: ww_model::config::Interior::Filled,
+            edge_weight: 1.0,
+            interior_weight: 0.5,
+            occluded_weight: 1.0,
+            body_weight: 1.0,
+            tracking_threshold: 0.35,
+            ..LikelihoodConfig::default()
+        };
+        let mut judged = Vec::new();
+        whole_judged_scores(&[pose], &lik, &mut judged);
+        let in_view = pose.score(&LikelihoodConfig { occluded_weight: 0.0, ..lik });
+        assert_eq!(judged, [in_view]);
+        // The full score, which the weights read, takes the hidden outline and the region left
+        // unexplained off: it falls below the tracking threshold where the judged one does not.
+        let full = pose.body_score(&lik);
+        assert!(full < lik.tracking_threshold && judged[0] > lik.tracking_threshold, "{full} and {judged:?}");
     }
 
     #[test]

@@ -19,7 +19,9 @@ use crate::filter::{Estimate, Filter, Regime};
 use crate::lengths::Lengths;
 use crate::likelihood::Pooled;
 use crate::proposals::Proposals;
-use crate::scores::{ARM_PARTS, ROOT_PARTS, arm_scores, candidate_scores, pool, pool_arms, root_scores};
+use crate::scores::{
+    ARM_PARTS, ROOT_PARTS, arm_scores, candidate_scores, pool, pool_arms, root_scores, whole_judged_scores,
+};
 use crate::spaces::{LEAN_RANGE_RAD, PoseSpace, Root, RootBounds, RootSpace, Shoulder, ShoulderSpace, SwingSpace};
 
 /// Which filters are tracking.
@@ -462,7 +464,12 @@ impl Tracker {
         self.scores.clear();
         self.scores.extend(self.pooled.iter().map(|p| p.body_score(&cfg.likelihood)));
         out_of_view_scores_nothing(&self.views, whole.particles().iter().map(|p| p.head_mm), &mut self.scores);
-        whole.update(&self.scores, &cfg.likelihood);
+        // The thresholds read the parts' score of what is in view, as the arms' do: `L_body`
+        // and the hidden boundary's penalty rank the hypotheses but put the best at some 0.2,
+        // below the tracking threshold, where it searched for ever (docs/tracker.md, "Schemes").
+        whole_judged_scores(&self.pooled, &cfg.likelihood, &mut self.part_scores);
+        out_of_view_scores_nothing(&self.views, whole.particles().iter().map(|p| p.head_mm), &mut self.part_scores);
+        whole.update_judged(&self.scores, &self.part_scores, &cfg.likelihood);
         let pose = whole.estimate;
         let t = whole.tracking();
         let c = whole.best_score;
