@@ -223,6 +223,11 @@ fn plugin_query_reports_and_hot_swaps_refusing_broken_plugins() {
     let router = Router::start();
     let _agent = start_agent(&router, "left", &["--plugin", "plugins/dist/motion-edge.wasm"]);
     let session = router.client();
+    // "ready" means the agent declared its queryables, not that the router has passed them on:
+    // a query sent before that ends at once with no reply. The liveliness token, declared after
+    // them on the same link, says they have arrived.
+    let alive = session.liveliness().declare_subscriber("ww/alive/cam/left").history(true).wait().unwrap();
+    alive.recv_timeout(TIMEOUT).unwrap().expect("the agent's liveliness token");
     let ask = |payload: Option<Vec<u8>>| -> serde_json::Value {
         let mut get = session
             .get("ww/cam/left/plugin")
