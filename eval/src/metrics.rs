@@ -3,7 +3,7 @@
 //! of frames tracking and the number of losses (table 5).
 
 use serde::Serialize;
-use ww_model::body::{Joints, Side};
+use ww_model::body::{Joints, Side, shoulder_line_yaw_rad};
 
 /// Distribution of one error (cm or degrees).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Default)]
@@ -124,7 +124,7 @@ pub fn frame_errors(
 fn shoulder_yaw_error_deg(estimate: &Joints, truth: &Joints) -> f64 {
     let heading = |j: &Joints| {
         let d = j.right_shoulder - j.left_shoulder;
-        (d.x != 0.0 || d.z != 0.0).then(|| d.z.atan2(d.x))
+        (d.x != 0.0 || d.z != 0.0).then(|| shoulder_line_yaw_rad(j.left_shoulder, j.right_shoulder))
     };
     let (Some(e), Some(t)) = (heading(estimate), heading(truth)) else { return 0.0 };
     let diff = (e - t).rem_euclid(std::f64::consts::TAU);

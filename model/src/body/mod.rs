@@ -35,11 +35,17 @@ impl UpperBodyPose {
 /// midpoint hangs under the head: behind it, leaning forward), radians, as the model defines
 /// them (`TorsoFrame::new`).
 pub fn torso_yaw_and_lean(head_mm: DVec3, left_shoulder_mm: DVec3, right_shoulder_mm: DVec3) -> [f64; 2] {
-    let across = right_shoulder_mm - left_shoulder_mm;
-    let yaw_rad = (-across.z).atan2(across.x);
+    let yaw_rad = shoulder_line_yaw_rad(left_shoulder_mm, right_shoulder_mm);
     let below =
         glam::DQuat::from_rotation_y(yaw_rad).inverse() * (0.5 * (left_shoulder_mm + right_shoulder_mm) - head_mm);
     [yaw_rad, below.z.atan2(-below.y)]
+}
+
+/// The turn about the vertical of the line from the left to the right shoulder, radians, as
+/// `TorsoFrame::new` turns the torso (0 for a vertical line).
+pub fn shoulder_line_yaw_rad(left_shoulder_mm: DVec3, right_shoulder_mm: DVec3) -> f64 {
+    let across = right_shoulder_mm - left_shoulder_mm;
+    (-across.z).atan2(across.x)
 }
 
 /// The angle between two body-part vectors, radians (the thesis's angle error, 5.1.1.1).
