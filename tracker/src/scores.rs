@@ -110,6 +110,30 @@ pub(crate) fn root_scores(
     );
 }
 
+/// The torso yaw's prior (`[tracker.likelihood] root_yaw_prior_deg`, off at 0) on the root's
+/// scores: each scoring particle's score less `(yaw / sigma)^2 / (2 beta)`, so its weight
+/// `exp(beta score)` is multiplied by `exp(-(yaw / sigma)^2 / 2)`. A particle that scores
+/// nothing (its head out of view) stays at 0, and the particles `explorer` names (the root's
+/// explorers, drawn anywhere) are judged by the likelihood alone: they search for a better
+/// place than the track's, and a prior on their random yaws kept them from finding it
+/// (tai-chi seed 2 kept a head 21 cm below and behind the true one for the whole run).
+pub(crate) fn add_yaw_prior(
+    scores: &mut [f64],
+    yaws_rad: impl Iterator<Item = f64>,
+    explorer: impl Fn(usize) -> bool,
+    lik: &LikelihoodConfig,
+) {
+    if lik.root_yaw_prior_deg <= 0.0 {
+        return;
+    }
+    let sigma_rad = lik.root_yaw_prior_deg.to_radians();
+    for (i, (s, yaw_rad)) in scores.iter_mut().zip(yaws_rad).enumerate() {
+        if *s > 0.0 && !explorer(i) {
+            *s -= 0.5 * (yaw_rad / sigma_rad).powi(2) / lik.beta;
+        }
+    }
+}
+
 /// The replies whose counts have the shape asked for (`ppp` parts for each of `particles`), with
 /// their counts a particle at a time; a reply of another shape (a confused or hostile agent)
 /// is ignored.
@@ -171,6 +195,29 @@ mod tests {
     use super::*;
     use crate::likelihood::tests::counts as part;
     use ww_model::wire::Scores;
+
+    #[test]
+    fn the_yaw_prior_scales_the_weights_by_a_gaussian_of_the_yaw() {
+        let lik = LikelihoodConfig { root_yaw_prior_deg: 45.0, ..LikelihoodConfig::default() };
+        let yaws = [0.0, 45f64.to_radians(), -90f64.to_radians(), 0.3, 0.5];
+        let mut scores = vec![0.5, 0.5, 0.5, 0.0, 0.5];
+        add_yaw_prior(&mut scores, yaws.into_iter(), |i| i == 4, &lik);
+        assert_eq!(scores[0], 0.5, "facing the screen: no change");
+        // One sigma: the weight exp(beta s) falls by exp(-1/2); two sigma by exp(-2).
+        assert!(((lik.beta * (scores[1] - 0.5)).exp() - (-0.5f64).exp()).abs() < 1e-12, "{}", scores[1]);
+        assert!(((lik.beta * (scores[2] - 0.5)).exp() - (-2.0f64).exp()).abs() < 1e-12, "{}", scores[2]);
+        assert_eq!(scores[3], 0.0, "a particle that scores nothing stays at nothing");
+        assert_eq!(scores[4], 0.5, "an explorer is judged by the likelihood alone");
+        // Off at 0.
+        let mut same = vec![0.5, 0.5];
+        add_yaw_prior(
+            &mut same,
+            [0.4, 0.8].into_iter(),
+            |_| false,
+            &LikelihoodConfig { root_yaw_prior_deg: 0.0, ..lik },
+        );
+        assert_eq!(same, [0.5, 0.5]);
+    }
 
     #[test]
     fn feature_above_the_head_lowers_a_root_score() {

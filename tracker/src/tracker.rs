@@ -20,7 +20,8 @@ use crate::lengths::Lengths;
 use crate::likelihood::Pooled;
 use crate::proposals::Proposals;
 use crate::scores::{
-    ARM_PARTS, ROOT_PARTS, arm_scores, candidate_scores, pool, pool_arms, root_scores, whole_judged_scores,
+    ARM_PARTS, ROOT_PARTS, add_yaw_prior, arm_scores, candidate_scores, pool, pool_arms, root_scores,
+    whole_judged_scores,
 };
 use crate::spaces::{LEAN_RANGE_RAD, PoseSpace, Root, RootBounds, RootSpace, Shoulder, ShoulderSpace, SwingSpace};
 
@@ -86,7 +87,8 @@ pub struct Tracker {
     /// Every camera's working view: a head must lie in two of them (empty: no constraint).
     views: Vec<PinholeCamera>,
     scores: Vec<f64>,
-    /// The arms' part scores alone (what their tracking thresholds read).
+    /// What the thresholds read: the arms' part scores alone, the root's scores without the
+    /// yaw's prior.
     part_scores: Vec<f64>,
     /// [`Self::filter_losses`] at the first frame the whole body was tracked.
     losses_before_established: Option<u32>,
@@ -275,8 +277,8 @@ impl Tracker {
         // place the root locked on is left once the swarm finds a better one, and a far-off
         // explorer that scores well once does not move the whole body. Heads seen by fewer
         // than two cameras score nothing.
-        self.root
-            .propagate(&(glam::DVec3::ZERO, 0.0, 0.0), &TransitionConfig { explore_share: t.root_explore_share, ..*t });
+        let root_t = TransitionConfig { explore_share: t.root_explore_share, ..*t };
+        self.root.propagate(&(glam::DVec3::ZERO, 0.0, 0.0), &root_t);
         self.ellipsoids.clear();
         for r in self.root.particles() {
             let torso = TorsoFrame::new(&dims, r.head_mm, r.yaw_rad, r.lean_rad);
@@ -291,7 +293,12 @@ impl Tracker {
         root_scores(&round, self.root.particles().len(), lik, side, [pooled, above], &mut self.scores);
         let heads = self.root.particles().iter().map(|r| r.head_mm);
         out_of_view_scores_nothing(&self.views, heads, &mut self.scores);
-        self.root.update(&self.scores, lik);
+        // The yaw's prior ranks the turns; the thresholds read the scores without it (how well
+        // the best particle fits), in `part_scores` until the arm rounds.
+        self.part_scores.clone_from(&self.scores);
+        let yaws = self.root.particles().iter().map(|r| r.yaw_rad);
+        add_yaw_prior(&mut self.scores, yaws, |i| Filter::<RootSpace>::is_explorer(i, &root_t), lik);
+        self.root.update_judged(&self.scores, &self.part_scores, lik);
         let Root { head_mm, yaw_rad, lean_rad } = self.root.estimate;
         let torso = TorsoFrame::new(&dims, head_mm, yaw_rad, lean_rad);
         let yaw_velocity = DQuat::from_rotation_y(self.root.velocity.1);

@@ -111,6 +111,18 @@ pub struct LikelihoodConfig {
     /// before the track counts as lost and the search starts (1: at once, as the thesis).
     #[serde(default = "lose_after")]
     pub lose_after_frames: u32,
+    /// Standard deviation, degrees, of a Gaussian prior on the torso's yaw about facing the
+    /// screen (yaw 0), in the root's weights only (not its thresholds, not its explorers,
+    /// docs/tracker.md "Torso yaw prior"): each root particle's score less
+    /// `(yaw / sigma)^2 / (2 beta)`, so its weight is multiplied by `exp(-(yaw / sigma)^2 / 2)`.
+    /// Where the head and shoulders say little about the turn (fists in front of the face),
+    /// the yaw no longer drifts on its velocity to the bound. 0 turns it off.
+    #[serde(default = "root_yaw_prior")]
+    pub root_yaw_prior_deg: f64,
+}
+
+fn root_yaw_prior() -> f64 {
+    45.0
 }
 
 fn lose_after() -> u32 {
@@ -171,6 +183,7 @@ impl Default for LikelihoodConfig {
             root_above_weight: 0.5,
             occluded_weight: one(),
             lose_after_frames: lose_after(),
+            root_yaw_prior_deg: root_yaw_prior(),
         }
     }
 }
