@@ -102,12 +102,15 @@ pub struct Tracker {
 /// out of the ceiling and right cameras' frames, because only the left camera's counts were
 /// pooled for it). Two views fix a point; asking for all three kept a person entering at the
 /// booth's edge from being found (walk-and-wave: the head 46 cm off for 27 frames).
-fn out_of_view_scores_nothing(views: &[PinholeCamera], heads: impl Iterator<Item = DVec3>, scores: &mut [f64]) {
+/// Every list in `scores` (one score per particle each) gets the same zeros, from one
+/// projection of each head.
+fn out_of_view_scores_nothing(views: &[PinholeCamera], heads: impl Iterator<Item = DVec3>, scores: &mut [&mut [f64]]) {
     let needed = views.len().min(2);
     if needed == 0 {
         return;
     }
-    for (score, head) in scores.iter_mut().zip(heads) {
+    let particles = scores.iter().map(|s| s.len()).max().unwrap_or(0);
+    for (i, head) in heads.take(particles).enumerate() {
         let seen = views
             .iter()
             .filter(|v| {
@@ -116,7 +119,9 @@ fn out_of_view_scores_nothing(views: &[PinholeCamera], heads: impl Iterator<Item
             })
             .count();
         if seen < needed {
-            *score = 0.0;
+            for score in scores.iter_mut().filter_map(|s| s.get_mut(i)) {
+                *score = 0.0;
+            }
         }
     }
 }
@@ -292,7 +297,7 @@ impl Tracker {
         let side = self.side_cameras.as_deref();
         root_scores(&round, self.root.particles().len(), lik, side, [pooled, above], &mut self.scores);
         let heads = self.root.particles().iter().map(|r| r.head_mm);
-        out_of_view_scores_nothing(&self.views, heads, &mut self.scores);
+        out_of_view_scores_nothing(&self.views, heads, &mut [&mut self.scores]);
         // The yaw's prior ranks the turns; the thresholds read the scores without it (how well
         // the best particle fits), in `part_scores` until the arm rounds.
         self.part_scores.clone_from(&self.scores);
@@ -470,12 +475,12 @@ impl Tracker {
         }
         self.scores.clear();
         self.scores.extend(self.pooled.iter().map(|p| p.body_score(&cfg.likelihood)));
-        out_of_view_scores_nothing(&self.views, whole.particles().iter().map(|p| p.head_mm), &mut self.scores);
         // The thresholds read the parts' score of what is in view, as the arms' do: `L_body`
         // and the hidden boundary's penalty rank the hypotheses but put the best at some 0.2,
         // below the tracking threshold, where it searched for ever (docs/tracker.md, "Schemes").
         whole_judged_scores(&self.pooled, &cfg.likelihood, &mut self.part_scores);
-        out_of_view_scores_nothing(&self.views, whole.particles().iter().map(|p| p.head_mm), &mut self.part_scores);
+        let heads = whole.particles().iter().map(|p| p.head_mm);
+        out_of_view_scores_nothing(&self.views, heads, &mut [&mut self.scores, &mut self.part_scores]);
         whole.update_judged(&self.scores, &self.part_scores, &cfg.likelihood);
         let pose = whole.estimate;
         let t = whole.tracking();
@@ -616,11 +621,12 @@ mod tests {
         assert_eq!(tracker.views.len(), 3);
         // tall-long-arms' head, and where seed 2 once locked: seen by the left camera only.
         let heads = [DVec3::new(0.0, 1828.0, 1100.0), DVec3::new(-1000.0, 2050.0, 2195.0)];
-        let mut scores = vec![0.7, 0.6];
-        out_of_view_scores_nothing(&tracker.views, heads.into_iter(), &mut scores);
+        let (mut scores, mut judged) = (vec![0.7, 0.6], vec![0.5, 0.4]);
+        out_of_view_scores_nothing(&tracker.views, heads.into_iter(), &mut [&mut scores, &mut judged]);
         assert_eq!(scores, [0.7, 0.0]);
+        assert_eq!(judged, [0.5, 0.0], "every list gets the same zeros");
         let mut scores = vec![0.7, 0.6];
-        out_of_view_scores_nothing(&[], heads.into_iter(), &mut scores);
+        out_of_view_scores_nothing(&[], heads.into_iter(), &mut [&mut scores]);
         assert_eq!(scores, [0.7, 0.6], "no views, no constraint");
     }
 }
