@@ -328,8 +328,15 @@ impl Tracker {
                 arm_segments(&torso, &dims, side, &self.shoulders[i].estimate, self.elbows[i].estimate);
             arm_capsules(&upper, &lower, &dims)
         });
-        // The estimate before this frame's arm rounds, on this frame's root.
-        let joints = self.proposals.is_some().then(|| forward(&dims, &self.pose(head_mm, yaw_rad, lean_rad)).joints);
+        // The estimate before this frame's arm rounds, on this frame's root. The hull is probed
+        // only when the last frame left an arm in doubt (not tracking, or scoring below
+        // `probe_below`): an arm that scores as a tracked arm does needs no proposals.
+        let arms = self.shoulders.iter().map(|f| (f.regime, f.best_score));
+        let mut arms = arms.chain(self.elbows.iter().map(|f| (f.regime, f.best_score)));
+        let below = cfg.proposals.probe_below;
+        let doubtful = below >= 1.0 || arms.any(|(regime, best)| regime != Regime::Tracking || best < below);
+        let probe = self.proposals.is_some() && doubtful;
+        let joints = probe.then(|| forward(&dims, &self.pose(head_mm, yaw_rad, lean_rad)).joints);
         if let (Some(proposals), Some(joints)) = (&mut self.proposals, joints) {
             let [ls, rs] = &mut self.shoulders;
             let [le, re] = &mut self.elbows;
@@ -612,6 +619,8 @@ fn forearm_clear_of_torso(joints: &Joints, torso: &TorsoFrame, dims: &BodyDims, 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::round::CameraReply;
+    use ww_model::wire::{BodyCounts, PartCounts, Scores};
 
     #[test]
     fn a_head_seen_by_fewer_than_two_cameras_scores_nothing() {
@@ -628,5 +637,69 @@ mod tests {
         let mut scores = vec![0.7, 0.6];
         out_of_view_scores_nothing(&[], heads.into_iter(), &mut [&mut scores]);
         assert_eq!(scores, [0.7, 0.6], "no views, no constraint");
+    }
+
+    /// Three cameras that find every part exactly where it is sent (every outline pixel on an
+    /// edge, every inside pixel feature, nothing above the head), counting the hull probe's
+    /// rounds (parts mode, one part a particle).
+    struct Perfect {
+        probes: usize,
+    }
+
+    impl Transport for Perfect {
+        fn round(&mut self, frame: u64, particles: Particles<'_>) -> Round {
+            let ppp = usize::from(particles.parts_per_particle);
+            let parts_mode = particles.mode == ww_model::wire::ScoreMode::Parts;
+            self.probes += usize::from(parts_mode && ppp == 1);
+            let part = |k: usize| {
+                // The root's third part is the space above the head: empty.
+                let above = parts_mode && ppp == ROOT_PARTS && k % ROOT_PARTS == 2;
+                PartCounts {
+                    projected: true,
+                    inside: 100,
+                    inside_feature: if above { 0 } else { 100 },
+                    boundary: 40,
+                    boundary_matched: 40,
+                    ..PartCounts::default()
+                }
+            };
+            let n = particles.ellipsoids.len() / ppp.max(1);
+            let scores = Scores {
+                frame_index: frame,
+                capture_time_us: 0,
+                feature_total: 100,
+                parts_per_particle: particles.parts_per_particle,
+                parts: (0..particles.ellipsoids.len()).map(part).collect(),
+                bodies: if parts_mode {
+                    Vec::new()
+                } else {
+                    vec![BodyCounts { union_inside: 100, union_feature: 100 }; n]
+                },
+            };
+            let replies =
+                ["ceiling", "left", "right"].map(|c| CameraReply { camera: c.into(), scores: scores.clone() });
+            Round { replies: replies.into(), missing: Vec::new() }
+        }
+    }
+
+    #[test]
+    fn the_hull_is_probed_only_while_an_arm_is_in_doubt() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../config/booth.toml");
+        let shipped = Booth::load(&path).expect("the shipped booth").file.tracker.proposals.probe_below;
+        assert!(shipped < 1.0, "the shipped booth gates the probe");
+        let run = |probe_below: f64| {
+            let mut booth = Booth::load(&path).expect("the shipped booth");
+            booth.file.tracker.proposals.probe_below = probe_below;
+            let mut tracker = Tracker::new(&booth);
+            let mut cameras = Perfect { probes: 0 };
+            let tracked: Vec<bool> = (0..30).map(|k| tracker.step(k, &mut cameras).tracking.all()).collect();
+            (cameras.probes, tracked)
+        };
+        let (every, _) = run(1.0);
+        assert_eq!(every, 30, "probe_below = 1 probes every frame");
+        // Every arm tracks at a score of 1 from the first frames on: the probe stops.
+        let (gated, tracked) = run(shipped);
+        assert!(tracked[5..].iter().all(|&t| t), "{tracked:?}");
+        assert!((1..=5).contains(&gated), "{gated} probes in 30 frames");
     }
 }

@@ -276,10 +276,18 @@ pub struct ProposalConfig {
     /// around the torso, within an arm's reach of a shoulder.
     #[serde(default = "default_cell")]
     pub cell_mm: f64,
+    /// The probe runs only on frames after one where an arm filter was not tracking or its
+    /// best in-view score was below this: an arm that scores as a tracked arm does needs no
+    /// proposals, and the probe's round is a tenth of a frame's time. 1 probes every frame.
+    #[serde(default = "default_probe_below")]
+    pub probe_below: f64,
 }
 
 fn default_proposal_share() -> f64 {
     0.05
+}
+fn default_probe_below() -> f64 {
+    0.7
 }
 fn default_cell() -> f64 {
     100.0
@@ -287,7 +295,7 @@ fn default_cell() -> f64 {
 
 impl Default for ProposalConfig {
     fn default() -> Self {
-        Self { share: default_proposal_share(), cell_mm: default_cell() }
+        Self { share: default_proposal_share(), cell_mm: default_cell(), probe_below: default_probe_below() }
     }
 }
 
@@ -425,6 +433,9 @@ impl TrackerConfig {
         }
         if !(20.0..=500.0).contains(&pr.cell_mm) {
             return Err(("proposals.cell_mm", format!("{} mm: use 20 to 500", pr.cell_mm)));
+        }
+        if !(0.0..=1.0).contains(&pr.probe_below) {
+            return Err(("proposals.probe_below", format!("{} must be 0 to 1 (1: every frame)", pr.probe_below)));
         }
         for (name, w) in [
             ("likelihood.edge_weight", l.edge_weight),
