@@ -2,9 +2,8 @@
 //! mocap-punch scenario), whose cross punches bring one forearm in front of the other arm, an
 //! arm hypothesis lying on the other arm's estimate is scored down, and the hands are closer
 //! to the truth than when an arm may lie on the other's outline. Over the whole clip with the
-//! torso yaw prior (`ww eval`, seeds 1 to 4, the hull probed every frame): 7.86 / 8.47 / 6.73 /
-//! 8.12 cm against 9.0 / 8.9 / 10.2 / 9.5 without; this test (seed 1, after the first second)
-//! 8.1 against 9.3 then, 8.9 against 10.1 with the probe gated (`probe_below = 0.7`). The first
+//! torso yaw prior (`ww eval`, seeds 1 to 4): 7.86 / 8.47 / 6.73 / 8.12 cm against 9.0 / 8.9 /
+//! 10.2 / 9.5 without; this test (seed 1, after the first second) 8.1 against 9.3. The first
 //! five seconds alone, which it used before the yaw prior (about 12 against 17 cm then), now
 //! give 9.5 against 8.8: the gain is over the clip, not in every stretch of it.
 #![allow(clippy::unwrap_used)]

@@ -328,9 +328,9 @@ impl Tracker {
                 arm_segments(&torso, &dims, side, &self.shoulders[i].estimate, self.elbows[i].estimate);
             arm_capsules(&upper, &lower, &dims)
         });
-        // The estimate before this frame's arm rounds, on this frame's root. The hull is probed
-        // only when the last frame left an arm in doubt (not tracking, or scoring below
-        // `probe_below`): an arm that scores as a tracked arm does needs no proposals.
+        // The estimate before this frame's arm rounds, on this frame's root. With
+        // `probe_below` under 1 the hull is probed only when the last frame left an arm in
+        // doubt (not tracking, or scoring below it): faster, and less accurate.
         let arms = self.shoulders.iter().map(|f| (f.regime, f.best_score));
         let mut arms = arms.chain(self.elbows.iter().map(|f| (f.regime, f.best_score)));
         let below = cfg.proposals.probe_below;
@@ -685,8 +685,6 @@ mod tests {
     #[test]
     fn the_hull_is_probed_only_while_an_arm_is_in_doubt() {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../config/booth.toml");
-        let shipped = Booth::load(&path).expect("the shipped booth").file.tracker.proposals.probe_below;
-        assert!(shipped < 1.0, "the shipped booth gates the probe");
         let run = |probe_below: f64| {
             let mut booth = Booth::load(&path).expect("the shipped booth");
             booth.file.tracker.proposals.probe_below = probe_below;
@@ -695,10 +693,11 @@ mod tests {
             let tracked: Vec<bool> = (0..30).map(|k| tracker.step(k, &mut cameras).tracking.all()).collect();
             (cameras.probes, tracked)
         };
-        let (every, _) = run(1.0);
-        assert_eq!(every, 30, "probe_below = 1 probes every frame");
-        // Every arm tracks at a score of 1 from the first frames on: the probe stops.
-        let (gated, tracked) = run(shipped);
+        let shipped = Booth::load(&path).expect("the shipped booth").file.tracker.proposals.probe_below;
+        let (every, _) = run(shipped);
+        assert_eq!(every, 30, "the shipped booth probes every frame");
+        // Every arm tracks at a score of 1 from the first frames on: a gated probe stops.
+        let (gated, tracked) = run(0.7);
         assert!(tracked[5..].iter().all(|&t| t), "{tracked:?}");
         assert!((1..=5).contains(&gated), "{gated} probes in 30 frames");
     }

@@ -105,7 +105,7 @@ fn bad_limits_body_and_tracker_values_are_named() {
     assert!(err.to_string().contains("tracker.proposals.share: 1.5 must be 0 to 1"), "{err}");
     let err = load_with(|t| t.replace("cell_mm = 100.0", "cell_mm = 5.0")).unwrap_err();
     assert!(err.to_string().contains("tracker.proposals.cell_mm: 5 mm"), "{err}");
-    let err = load_with(|t| t.replace("probe_below = 0.7", "probe_below = 1.2")).unwrap_err();
+    let err = load_with(|t| t.replace("probe_below = 1.0", "probe_below = 1.2")).unwrap_err();
     assert!(err.to_string().contains("tracker.proposals.probe_below: 1.2 must be 0 to 1"), "{err}");
     let err = load_with(|t| t.replace("cell_mm = 100.0", "cell_size = 100.0")).unwrap_err();
     assert!(err.to_string().contains("unknown field `cell_size`"), "{err}");

@@ -276,9 +276,10 @@ pub struct ProposalConfig {
     /// around the torso, within an arm's reach of a shoulder.
     #[serde(default = "default_cell")]
     pub cell_mm: f64,
-    /// The probe runs only on frames after one where an arm filter was not tracking or its
-    /// best in-view score was below this: an arm that scores as a tracked arm does needs no
-    /// proposals, and the probe's round is a tenth of a frame's time. 1 probes every frame.
+    /// Below 1, the probe runs only on frames after one where an arm filter was not tracking
+    /// or its best in-view score was below this: faster (the probe is more parts than the
+    /// root's round), less accurate (docs/tracker.md, "Hand proposals"). 1 (the default)
+    /// probes every frame.
     #[serde(default = "default_probe_below")]
     pub probe_below: f64,
 }
@@ -287,7 +288,7 @@ fn default_proposal_share() -> f64 {
     0.05
 }
 fn default_probe_below() -> f64 {
-    0.7
+    1.0
 }
 fn default_cell() -> f64 {
     100.0
