@@ -18,9 +18,13 @@ fn bench(c: &mut Criterion) {
         group.bench_function(BenchmarkId::from_parameter(n), |b| {
             b.iter(|| {
                 k += 1;
-                let target =
-                    Root { head_mm: DVec3::new(f64::from(k % 200), 1600.0, 1000.0), yaw_rad: 0.0, lean_rad: 0.0 };
-                f.propagate(&(DVec3::ZERO, 0.0, 0.0), &t);
+                let target = Root {
+                    head_mm: DVec3::new(f64::from(k % 200), 1600.0, 1000.0),
+                    yaw_rad: 0.0,
+                    lean_rad: 0.0,
+                    side_lean_rad: 0.0,
+                };
+                f.propagate(&(DVec3::ZERO, 0.0, [0.0; 2]), &t);
                 scores.clear();
                 let space = f.space;
                 scores

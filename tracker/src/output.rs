@@ -79,6 +79,9 @@ pub struct PoseMessage {
     pub torso_yaw_deg: f64,
     /// Forward lean of the neck and shoulders under the head, degrees (0 upright).
     pub torso_lean_deg: f64,
+    /// Sideways lean of the neck and shoulders under the head, degrees (0 upright; positive
+    /// toward the user's right).
+    pub torso_side_lean_deg: f64,
     /// Body sizes used, mm.
     pub dims_mm: Dims,
     /// Which filters track.
@@ -206,6 +209,7 @@ impl Publisher {
             joints_m,
             torso_yaw_deg: e.pose.torso_yaw_rad.to_degrees(),
             torso_lean_deg: e.pose.torso_lean_rad.to_degrees(),
+            torso_side_lean_deg: e.pose.torso_side_lean_rad.to_degrees(),
             dims_mm: Dims {
                 height: e.dims.height_mm,
                 upper_arm: e.dims.upper_arm_mm,

@@ -123,13 +123,25 @@ pub(crate) fn add_yaw_prior(
     explorer: impl Fn(usize) -> bool,
     lik: &LikelihoodConfig,
 ) {
-    if lik.root_yaw_prior_deg <= 0.0 {
+    add_prior(scores, yaws_rad, explorer, lik.root_yaw_prior_deg, lik.beta);
+}
+
+/// A zero-mean Gaussian prior of `sigma_deg` (off at 0) on the values of the root's scoring,
+/// non-explorer particles, as [`add_yaw_prior`] describes.
+pub(crate) fn add_prior(
+    scores: &mut [f64],
+    values_rad: impl Iterator<Item = f64>,
+    explorer: impl Fn(usize) -> bool,
+    sigma_deg: f64,
+    beta: f64,
+) {
+    if sigma_deg <= 0.0 {
         return;
     }
-    let sigma_rad = lik.root_yaw_prior_deg.to_radians();
-    for (i, (s, yaw_rad)) in scores.iter_mut().zip(yaws_rad).enumerate() {
+    let sigma_rad = sigma_deg.to_radians();
+    for (i, (s, value_rad)) in scores.iter_mut().zip(values_rad).enumerate() {
         if *s > 0.0 && !explorer(i) {
-            *s -= 0.5 * (yaw_rad / sigma_rad).powi(2) / lik.beta;
+            *s -= 0.5 * (value_rad / sigma_rad).powi(2) / beta;
         }
     }
 }

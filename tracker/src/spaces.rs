@@ -20,11 +20,17 @@ pub struct RootBounds {
     pub yaw: (f64, f64),
     /// Forward lean range, radians; None keeps the torso upright (the thesis's model).
     pub lean: Option<(f64, f64)>,
+    /// Sideways lean range, radians; None keeps the torso upright sideways.
+    pub side_lean: Option<(f64, f64)>,
 }
 
 /// The lean a root may take when `[tracker] torso_lean` is on: upright to 60 degrees forward
 /// (the shipped mocap boxer leans up to 55).
 pub const LEAN_RANGE_RAD: (f64, f64) = (0.0, 1.05);
+
+/// The sideways lean a root may take when `[tracker] torso_side_lean` is on: 30 degrees either
+/// way (the shipped mocap boxer sways by -11 to 25).
+pub const SIDE_LEAN_RANGE_RAD: (f64, f64) = (-0.52, 0.52);
 
 impl Default for RootBounds {
     fn default() -> Self {
@@ -33,6 +39,7 @@ impl Default for RootBounds {
             max: DVec3::new(1000.0, 2050.0, 2200.0),
             yaw: (-1.2, 1.2),
             lean: None,
+            side_lean: None,
         }
     }
 }
@@ -46,10 +53,12 @@ pub struct Root {
     pub yaw_rad: f64,
     /// Forward lean of the neck and shoulders under the head, radians.
     pub lean_rad: f64,
+    /// Sideways lean of the neck and shoulders under the head, radians.
+    pub side_lean_rad: f64,
 }
 
-/// How a root moves in a frame: the head, the yaw and the lean.
-pub type RootMotion = (DVec3, f64, f64);
+/// How a root moves in a frame: the head, the yaw and the two leans (forward, sideways).
+pub type RootMotion = (DVec3, f64, [f64; 2]);
 
 /// The root's space.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -69,6 +78,7 @@ impl RootSpace {
             head_mm: r.head_mm.clamp(b.min, b.max),
             yaw_rad: r.yaw_rad.clamp(b.yaw.0, b.yaw.1),
             lean_rad: b.lean.map_or(0.0, |(lo, hi)| r.lean_rad.clamp(lo, hi)),
+            side_lean_rad: b.side_lean.map_or(0.0, |(lo, hi)| r.side_lean_rad.clamp(lo, hi)),
         }
     }
 
@@ -77,6 +87,11 @@ impl RootSpace {
     fn lean_noise(&self, sigma_rad: f64, rng: &mut Rng) -> f64 {
         if self.bounds.lean.is_some() { rng.normal() * sigma_rad } else { 0.0 }
     }
+
+    /// The same for the sideways lean.
+    fn side_lean_noise(&self, sigma_rad: f64, rng: &mut Rng) -> f64 {
+        if self.bounds.side_lean.is_some() { rng.normal() * sigma_rad } else { 0.0 }
+    }
 }
 
 impl Space for RootSpace {
@@ -84,7 +99,7 @@ impl Space for RootSpace {
     type Motion = RootMotion;
 
     fn still(&self) -> Self::Motion {
-        (DVec3::ZERO, 0.0, 0.0)
+        (DVec3::ZERO, 0.0, [0.0; 2])
     }
 
     fn random(&self, rng: &mut Rng) -> Root {
@@ -97,6 +112,7 @@ impl Space for RootSpace {
             // of 14 degrees) let a wrong lean explain the search's first hits: gestures seed 2
             // started 8 cm off and lost 2 tracks (2.97 cm), against 1.95 cm and none upright.
             lean_rad: 0.0,
+            side_lean_rad: 0.0,
         })
     }
 
@@ -111,6 +127,7 @@ impl Space for RootSpace {
             head_mm: head,
             yaw_rad: estimate.yaw_rad + rng.normal() * 0.2,
             lean_rad: estimate.lean_rad + self.lean_noise(0.1, rng),
+            side_lean_rad: estimate.side_lean_rad + self.side_lean_noise(0.1, rng),
         })
     }
 
@@ -119,6 +136,7 @@ impl Space for RootSpace {
             head_mm: around.head_mm + gaussian3(rng) * 80.0,
             yaw_rad: around.yaw_rad + rng.normal() * 0.2,
             lean_rad: around.lean_rad + self.lean_noise(0.1, rng),
+            side_lean_rad: around.side_lean_rad + self.side_lean_noise(0.1, rng),
         })
     }
 
@@ -133,18 +151,23 @@ impl Space for RootSpace {
         let v = 1.0 + t.velocity_sigma * rng.normal();
         let head = s.head_mm + own.0 * v + gaussian3(rng) * t.position_diffusion_mm;
         let yaw = s.yaw_rad + own.1 * v + rng.normal() * t.yaw_diffusion_deg.to_radians();
-        let lean = s.lean_rad + own.2 * v + self.lean_noise(t.lean_diffusion_deg.to_radians(), rng);
-        self.clamp(Root { head_mm: head, yaw_rad: yaw, lean_rad: lean })
+        let lean = s.lean_rad + own.2[0] * v + self.lean_noise(t.lean_diffusion_deg.to_radians(), rng);
+        let side = s.side_lean_rad + own.2[1] * v + self.side_lean_noise(t.lean_diffusion_deg.to_radians(), rng);
+        self.clamp(Root { head_mm: head, yaw_rad: yaw, lean_rad: lean, side_lean_rad: side })
     }
 
     fn motion(&self, from: &Root, to: &Root) -> Self::Motion {
-        (to.head_mm - from.head_mm, to.yaw_rad - from.yaw_rad, to.lean_rad - from.lean_rad)
+        let leans = [to.lean_rad - from.lean_rad, to.side_lean_rad - from.side_lean_rad];
+        (to.head_mm - from.head_mm, to.yaw_rad - from.yaw_rad, leans)
     }
 
     fn distance(&self, a: &Root, b: &Root) -> f64 {
         // 100 mm of head position weighs as much as 0.35 rad (20 degrees) of yaw, and as a
         // lean of 0.5 rad (which moves the shoulders by about 100 mm).
-        a.head_mm.distance(b.head_mm) + (a.yaw_rad - b.yaw_rad).abs() * 285.0 + (a.lean_rad - b.lean_rad).abs() * 200.0
+        a.head_mm.distance(b.head_mm)
+            + (a.yaw_rad - b.yaw_rad).abs() * 285.0
+            + (a.lean_rad - b.lean_rad).abs() * 200.0
+            + (a.side_lean_rad - b.side_lean_rad).abs() * 200.0
     }
 
     fn cluster_radius(&self) -> f64 {
@@ -152,17 +175,18 @@ impl Space for RootSpace {
     }
 
     fn mean(&self, states: &[Root], weights: &[f64], members: &[usize]) -> Root {
-        let (mut head, mut yaw, mut lean, mut sum) = (DVec3::ZERO, 0.0, 0.0, 0.0);
+        let (mut head, mut yaw, mut lean, mut side, mut sum) = (DVec3::ZERO, 0.0, 0.0, 0.0, 0.0);
         for &i in members {
             head += states[i].head_mm * weights[i];
             yaw += states[i].yaw_rad * weights[i];
             lean += states[i].lean_rad * weights[i];
+            side += states[i].side_lean_rad * weights[i];
             sum += weights[i];
         }
         if sum <= 0.0 {
             return states[members.first().copied().unwrap_or(0)];
         }
-        Root { head_mm: head / sum, yaw_rad: yaw / sum, lean_rad: lean / sum }
+        Root { head_mm: head / sum, yaw_rad: yaw / sum, lean_rad: lean / sum, side_lean_rad: side / sum }
     }
 }
 
@@ -391,13 +415,19 @@ fn pose_from(root: Root, j: [DQuat; 4]) -> UpperBodyPose {
         head_mm: root.head_mm,
         torso_yaw_rad: root.yaw_rad,
         torso_lean_rad: root.lean_rad,
+        torso_side_lean_rad: root.side_lean_rad,
         left: ArmPose { shoulder: j[0], elbow: j[2], shoulder_offset_mm: DVec3::ZERO },
         right: ArmPose { shoulder: j[1], elbow: j[3], shoulder_offset_mm: DVec3::ZERO },
     }
 }
 
 fn root_of(p: &UpperBodyPose) -> Root {
-    Root { head_mm: p.head_mm, yaw_rad: p.torso_yaw_rad, lean_rad: p.torso_lean_rad }
+    Root {
+        head_mm: p.head_mm,
+        yaw_rad: p.torso_yaw_rad,
+        lean_rad: p.torso_lean_rad,
+        side_lean_rad: p.torso_side_lean_rad,
+    }
 }
 
 impl Space for PoseSpace {
@@ -405,7 +435,7 @@ impl Space for PoseSpace {
     type Motion = PoseMotion;
 
     fn still(&self) -> PoseMotion {
-        PoseMotion { root: (DVec3::ZERO, 0.0, 0.0), joints: [DQuat::IDENTITY; 4] }
+        PoseMotion { root: (DVec3::ZERO, 0.0, [0.0; 2]), joints: [DQuat::IDENTITY; 4] }
     }
 
     fn random(&self, rng: &mut Rng) -> UpperBodyPose {
@@ -429,7 +459,7 @@ impl Space for PoseSpace {
         t: &TransitionConfig,
         rng: &mut Rng,
     ) -> UpperBodyPose {
-        let root = self.root.propagate(&root_of(p), &own.root, &(DVec3::ZERO, 0.0, 0.0), t, rng);
+        let root = self.root.propagate(&root_of(p), &own.root, &(DVec3::ZERO, 0.0, [0.0; 2]), t, rng);
         let s = self.joint_spaces();
         let j = joints_of(p);
         let yaw = DQuat::from_rotation_y(own.root.1);
@@ -529,5 +559,34 @@ mod tests {
         let m = shoulder.mean(&[a, b], &[1.0, 2.0], &[0, 1]);
         assert!((m.offset_mm.z - 30.0).abs() < 1e-9);
         assert!(shoulder.distance(&a, &b) > shoulder.cluster_radius());
+    }
+
+    #[test]
+    fn a_root_leans_sideways_only_when_allowed_and_within_its_range() {
+        let upright = RootSpace { bounds: RootBounds { lean: Some(LEAN_RANGE_RAD), ..RootBounds::default() } };
+        let sideways = RootSpace { bounds: RootBounds { side_lean: Some(SIDE_LEAN_RANGE_RAD), ..upright.bounds } };
+        let t = TransitionConfig { lean_diffusion_deg: 20.0, ..TransitionConfig::default() };
+        let start = Root { head_mm: DVec3::new(0.0, 1640.0, 1000.0), yaw_rad: 0.0, lean_rad: 0.2, side_lean_rad: 0.0 };
+        let still = upright.still();
+        let (mut a, mut b) = (start, start);
+        let (mut ra, mut rb) = (Rng::new(4), Rng::new(4));
+        let mut widest: f64 = 0.0;
+        for _ in 0..300 {
+            a = upright.propagate(&a, &still, &still, &t, &mut ra);
+            b = sideways.propagate(&b, &still, &still, &t, &mut rb);
+            assert_eq!(a.side_lean_rad, 0.0);
+            assert!((SIDE_LEAN_RANGE_RAD.0..=SIDE_LEAN_RANGE_RAD.1).contains(&b.side_lean_rad), "{b:?}");
+            widest = widest.max(b.side_lean_rad.abs());
+        }
+        assert_eq!(widest, SIDE_LEAN_RANGE_RAD.1, "a wide diffusion reaches the bound");
+        // Searches start upright; the lean moves with its own motion.
+        assert_eq!(sideways.random(&mut rb).side_lean_rad, 0.0);
+        let moved = Root { side_lean_rad: 0.1, ..start };
+        let motion = sideways.motion(&start, &moved);
+        assert_eq!(motion.2, [0.0, 0.1]);
+        let calm = TransitionConfig { lean_diffusion_deg: 0.0, velocity_sigma: 0.0, ..t };
+        let next = sideways.propagate(&moved, &motion, &still, &calm, &mut rb);
+        assert!((next.side_lean_rad - 0.2).abs() < 1e-12, "{next:?}");
+        assert!(sideways.distance(&start, &moved) > 0.0);
     }
 }

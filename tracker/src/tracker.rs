@@ -20,10 +20,12 @@ use crate::lengths::Lengths;
 use crate::likelihood::Pooled;
 use crate::proposals::Proposals;
 use crate::scores::{
-    ARM_PARTS, ROOT_PARTS, add_yaw_prior, arm_scores, candidate_scores, pool, pool_arms, root_scores,
+    ARM_PARTS, ROOT_PARTS, add_prior, add_yaw_prior, arm_scores, candidate_scores, pool, pool_arms, root_scores,
     whole_judged_scores,
 };
-use crate::spaces::{LEAN_RANGE_RAD, PoseSpace, Root, RootBounds, RootSpace, Shoulder, ShoulderSpace, SwingSpace};
+use crate::spaces::{
+    LEAN_RANGE_RAD, PoseSpace, Root, RootBounds, RootSpace, SIDE_LEAN_RANGE_RAD, Shoulder, ShoulderSpace, SwingSpace,
+};
 
 /// Which filters are tracking.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
@@ -173,11 +175,18 @@ impl Tracker {
     ) -> Self {
         let p = &cfg.particles;
         let seed = cfg.seed;
-        let bounds = RootBounds { lean: cfg.torso_lean.then_some(LEAN_RANGE_RAD), ..RootBounds::default() };
+        let bounds = RootBounds {
+            lean: cfg.torso_lean.then_some(LEAN_RANGE_RAD),
+            side_lean: cfg.torso_side_lean.then_some(SIDE_LEAN_RANGE_RAD),
+            ..RootBounds::default()
+        };
         let root_space = RootSpace { bounds };
         let whole = (cfg.scheme == Scheme::Whole).then(|| {
+            // The whole-body scheme keeps the torso upright sideways (its results are the ones
+            // measured before the sideways lean).
+            let root = RootSpace { bounds: RootBounds { side_lean: None, ..bounds } };
             Filter::new(
-                PoseSpace { root: root_space, limits },
+                PoseSpace { root, limits },
                 p.whole,
                 seed ^ 0x5a5a,
                 match cfg.whole_estimate {
@@ -283,10 +292,10 @@ impl Tracker {
         // explorer that scores well once does not move the whole body. Heads seen by fewer
         // than two cameras score nothing.
         let root_t = TransitionConfig { explore_share: t.root_explore_share, ..*t };
-        self.root.propagate(&(glam::DVec3::ZERO, 0.0, 0.0), &root_t);
+        self.root.propagate(&(glam::DVec3::ZERO, 0.0, [0.0; 2]), &root_t);
         self.ellipsoids.clear();
         for r in self.root.particles() {
-            let torso = TorsoFrame::new(&dims, r.head_mm, r.yaw_rad, r.lean_rad);
+            let torso = TorsoFrame::leaning(&dims, r.head_mm, r.yaw_rad, r.lean_rad, r.side_lean_rad);
             self.ellipsoids.push((&torso.head_part(&dims)).into());
             self.ellipsoids.push((&torso.shoulders_part(&dims)).into());
             self.ellipsoids.push((&torso.above_head_part(&dims)).into());
@@ -303,9 +312,15 @@ impl Tracker {
         self.part_scores.clone_from(&self.scores);
         let yaws = self.root.particles().iter().map(|r| r.yaw_rad);
         add_yaw_prior(&mut self.scores, yaws, |i| Filter::<RootSpace>::is_explorer(i, &root_t), lik);
+        if lik.root_side_lean_prior_deg > 0.0 {
+            let sides = self.root.particles().iter().map(|r| r.side_lean_rad);
+            let explorer = |i| Filter::<RootSpace>::is_explorer(i, &root_t);
+            add_prior(&mut self.scores, sides, explorer, lik.root_side_lean_prior_deg, lik.beta);
+        }
         self.root.update_judged(&self.scores, &self.part_scores, lik);
-        let Root { head_mm, yaw_rad, lean_rad } = self.root.estimate;
-        let torso = TorsoFrame::new(&dims, head_mm, yaw_rad, lean_rad);
+        let root = self.root.estimate;
+        let head_mm = root.head_mm;
+        let torso = TorsoFrame::leaning(&dims, head_mm, root.yaw_rad, root.lean_rad, root.side_lean_rad);
         let yaw_velocity = DQuat::from_rotation_y(self.root.velocity.1);
 
         // The arms by partitioned sampling: shoulder particle i and elbow particle i are one
@@ -336,7 +351,7 @@ impl Tracker {
         let below = cfg.proposals.probe_below;
         let doubtful = below >= 1.0 || arms.any(|(regime, best)| regime != Regime::Tracking || best < below);
         let probe = self.proposals.is_some() && doubtful;
-        let joints = probe.then(|| forward(&dims, &self.pose(head_mm, yaw_rad, lean_rad)).joints);
+        let joints = probe.then(|| forward(&dims, &self.pose(&root)).joints);
         if let (Some(proposals), Some(joints)) = (&mut self.proposals, joints) {
             let [ls, rs] = &mut self.shoulders;
             let [le, re] = &mut self.elbows;
@@ -406,7 +421,7 @@ impl Tracker {
             shoulders: [self.shoulders[0].tracking(), self.shoulders[1].tracking()],
             elbows: [self.elbows[0].tracking(), self.elbows[1].tracking()],
         };
-        let pose = self.pose(head_mm, yaw_rad, lean_rad);
+        let pose = self.pose(&root);
         let joints = forward(&dims, &pose).joints;
         // Sizes: the height from the head; the forearm from the candidates of the arms whose
         // forearm is clear of the torso (over the torso, a longer forearm explains torso region
@@ -506,11 +521,12 @@ impl Tracker {
     }
 
     /// The arms' estimates on a root.
-    fn pose(&self, head_mm: DVec3, torso_yaw_rad: f64, torso_lean_rad: f64) -> UpperBodyPose {
+    fn pose(&self, root: &Root) -> UpperBodyPose {
         UpperBodyPose {
-            head_mm,
-            torso_yaw_rad,
-            torso_lean_rad,
+            head_mm: root.head_mm,
+            torso_yaw_rad: root.yaw_rad,
+            torso_lean_rad: root.lean_rad,
+            torso_side_lean_rad: root.side_lean_rad,
             left: arm_pose(&self.shoulders[0].estimate, self.elbows[0].estimate),
             right: arm_pose(&self.shoulders[1].estimate, self.elbows[1].estimate),
         }

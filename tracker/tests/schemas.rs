@@ -80,6 +80,7 @@ fn estimate() -> FrameEstimate {
         head_mm: DVec3::new(10.0, 1640.0, 30.0),
         torso_yaw_rad: 0.05,
         torso_lean_rad: 0.07,
+        torso_side_lean_rad: -0.04,
         left: arm,
         right: arm,
     };

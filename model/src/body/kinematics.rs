@@ -26,9 +26,23 @@ impl TorsoFrame {
     /// forward lean (`lean_rad` > 0) tips the neck and the shoulder line back under a head held
     /// forward, as a boxer's guard does (the thesis's model is upright: 0).
     pub fn new(dims: &BodyDims, head_mm: DVec3, yaw_rad: f64, lean_rad: f64) -> Self {
+        Self::leaning(dims, head_mm, yaw_rad, lean_rad, 0.0)
+    }
+
+    /// [`Self::new`] with a sideways lean too: `side_lean_rad` > 0 tips the neck and the
+    /// shoulder line toward the torso's +x (the user's right) under the head, as a head swayed
+    /// to the left over the hips does; the shoulder line tilts with it.
+    pub fn leaning(dims: &BodyDims, head_mm: DVec3, yaw_rad: f64, lean_rad: f64, side_lean_rad: f64) -> Self {
         let rotation = DQuat::from_rotation_y(yaw_rad);
         // The torso frame faces -z, so a rotation by -lean about x moves what hangs below back (+z).
-        let lean_rotation = rotation * DQuat::from_rotation_x(-lean_rad);
+        // The sideways lean turns the forward-leaning torso about its front-to-back axis (z):
+        // what hangs below (-y) swings toward +x, and the shoulder line rolls but keeps its
+        // yaw, so the yaw stays the shoulder line's (`torso_angles`).
+        let lean_rotation = if side_lean_rad == 0.0 {
+            rotation * DQuat::from_rotation_x(-lean_rad)
+        } else {
+            rotation * DQuat::from_rotation_z(side_lean_rad) * DQuat::from_rotation_x(-lean_rad)
+        };
         let neck_mm = head_mm - lean_rotation * DVec3::new(0.0, dims.neck_drop_mm, 0.0);
         Self { head_mm, neck_mm, rotation, lean_rotation }
     }
@@ -273,7 +287,8 @@ pub struct BodyGeometry {
 
 /// Forward kinematics of the whole chain.
 pub fn forward(dims: &BodyDims, pose: &UpperBodyPose) -> BodyGeometry {
-    let torso = TorsoFrame::new(dims, pose.head_mm, pose.torso_yaw_rad, pose.torso_lean_rad);
+    let torso =
+        TorsoFrame::leaning(dims, pose.head_mm, pose.torso_yaw_rad, pose.torso_lean_rad, pose.torso_side_lean_rad);
     let arm = |side: Side| {
         let a = pose.arm(side);
         let upper = upper_arm(&torso, dims, side, a.shoulder, a.shoulder_offset_mm);

@@ -20,14 +20,21 @@ impl UpperBodyPose {
     /// the shoulder line, swings from the bone directions. Bone lengths come from the model, so
     /// only directions are taken from `joints`.
     pub fn from_joints(joints: &Joints) -> Self {
-        let [torso_yaw_rad, torso_lean_rad] =
-            torso_yaw_and_lean(joints.head, joints.left_shoulder, joints.right_shoulder);
+        let [torso_yaw_rad, torso_lean_rad, torso_side_lean_rad] =
+            torso_angles(joints.head, joints.left_shoulder, joints.right_shoulder);
         let to_torso = glam::DQuat::from_rotation_y(torso_yaw_rad).inverse();
         let arm = |side: Side| {
             let (s, e, p) = joints.arm(side);
             ArmPose::from_directions(side, to_torso * (e - s), to_torso * (p - e))
         };
-        Self { head_mm: joints.head, torso_yaw_rad, torso_lean_rad, left: arm(Side::Left), right: arm(Side::Right) }
+        Self {
+            head_mm: joints.head,
+            torso_yaw_rad,
+            torso_lean_rad,
+            torso_side_lean_rad,
+            left: arm(Side::Left),
+            right: arm(Side::Right),
+        }
     }
 }
 
@@ -35,10 +42,19 @@ impl UpperBodyPose {
 /// midpoint hangs under the head: behind it, leaning forward), radians, as the model defines
 /// them (`TorsoFrame::new`).
 pub fn torso_yaw_and_lean(head_mm: DVec3, left_shoulder_mm: DVec3, right_shoulder_mm: DVec3) -> [f64; 2] {
+    let [yaw_rad, lean_rad, _] = torso_angles(head_mm, left_shoulder_mm, right_shoulder_mm);
+    [yaw_rad, lean_rad]
+}
+
+/// [`torso_yaw_and_lean`] and the sideways lean (the shoulder line's midpoint toward the
+/// torso's +x under the head), radians, as `TorsoFrame::leaning` defines them.
+pub fn torso_angles(head_mm: DVec3, left_shoulder_mm: DVec3, right_shoulder_mm: DVec3) -> [f64; 3] {
     let yaw_rad = shoulder_line_yaw_rad(left_shoulder_mm, right_shoulder_mm);
     let below =
         glam::DQuat::from_rotation_y(yaw_rad).inverse() * (0.5 * (left_shoulder_mm + right_shoulder_mm) - head_mm);
-    [yaw_rad, below.z.atan2(-below.y)]
+    // `TorsoFrame::leaning` hangs the shoulder line along (cos l sin s, -cos l cos s, sin l).
+    let side_lean_rad = below.x.atan2(-below.y);
+    [yaw_rad, below.z.atan2(below.x.hypot(below.y)), side_lean_rad]
 }
 
 /// The turn about the vertical of the line from the left to the right shoulder, radians, as
@@ -74,6 +90,7 @@ mod tests {
             head_mm: DVec3::new(rng.range(-300.0, 300.0), rng.range(1500.0, 1800.0), rng.range(800.0, 1200.0)),
             torso_yaw_rad: rng.range(-0.8, 0.8),
             torso_lean_rad: rng.range(-0.3, 0.8),
+            torso_side_lean_rad: rng.range(-0.4, 0.4),
             left: arm(rng, Side::Left),
             right: arm(rng, Side::Right),
         }
@@ -204,6 +221,32 @@ mod tests {
         let upright_arm = (upright.left_elbow - upright.left_shoulder).normalize();
         assert!((arm - upright_arm).length() < 1e-9, "{arm} {upright_arm}");
         assert!((UpperBodyPose::from_joints(&leaning).torso_lean_rad - pose.torso_lean_rad).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_sideways_lean_swings_the_shoulders_out_under_the_head_and_keeps_the_yaw() {
+        let d = dims();
+        let head = DVec3::new(0.0, 1640.0, 1000.0);
+        let mut pose = UpperBodyPose::standing(head);
+        pose.torso_yaw_rad = 0.3;
+        pose.torso_lean_rad = 15f64.to_radians();
+        pose.torso_side_lean_rad = 12f64.to_radians();
+        let j = forward(&d, &pose).joints;
+        // In the turned frame the shoulder line's midpoint hangs toward +x (the user's right).
+        let drop = d.neck_drop_mm + d.shoulder_drop_mm;
+        let below = DQuat::from_rotation_y(0.3).inverse() * (0.5 * (j.left_shoulder + j.right_shoulder) - head);
+        let want = DVec3::new(
+            15f64.to_radians().cos() * 12f64.to_radians().sin(),
+            -15f64.to_radians().cos() * 12f64.to_radians().cos(),
+            15f64.to_radians().sin(),
+        ) * drop;
+        assert!((below - want).length() < 1e-9, "{below} against {want}");
+        // The shoulder line rolls as a body bent to its left does (the right shoulder higher)
+        // and keeps its yaw.
+        assert!(j.right_shoulder.y > j.left_shoulder.y + 50.0, "{} {}", j.right_shoulder, j.left_shoulder);
+        let [yaw, lean, side] = torso_angles(j.head, j.left_shoulder, j.right_shoulder);
+        assert!((yaw - 0.3).abs() < 1e-9 && (lean - 15f64.to_radians()).abs() < 1e-9, "{yaw} {lean}");
+        assert!((side - 12f64.to_radians()).abs() < 1e-9, "{side}");
     }
 
     #[test]

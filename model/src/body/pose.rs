@@ -121,6 +121,10 @@ pub struct UpperBodyPose {
     /// [`super::TorsoFrame::new`]).
     #[serde(default)]
     pub torso_lean_rad: f64,
+    /// Sideways lean of the neck and shoulders under the head, radians (0 upright; see
+    /// [`super::TorsoFrame::leaning`]).
+    #[serde(default)]
+    pub torso_side_lean_rad: f64,
     /// Left arm.
     pub left: ArmPose,
     /// Right arm.
@@ -134,6 +138,7 @@ impl UpperBodyPose {
             head_mm,
             torso_yaw_rad: 0.0,
             torso_lean_rad: 0.0,
+            torso_side_lean_rad: 0.0,
             left: ArmPose::hanging(Side::Left),
             right: ArmPose::hanging(Side::Right),
         }

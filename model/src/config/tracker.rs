@@ -119,10 +119,19 @@ pub struct LikelihoodConfig {
     /// the yaw no longer drifts on its velocity to the bound. 0 turns it off.
     #[serde(default = "root_yaw_prior")]
     pub root_yaw_prior_deg: f64,
+    /// The same prior on the torso's sideways lean (with `[tracker] torso_side_lean`): most of
+    /// the time a user stands upright, and the head and shoulders alone trade a sway of the
+    /// head against a lean. 0 turns it off.
+    #[serde(default = "root_side_lean_prior")]
+    pub root_side_lean_prior_deg: f64,
 }
 
 fn root_yaw_prior() -> f64 {
     45.0
+}
+
+fn root_side_lean_prior() -> f64 {
+    10.0
 }
 
 fn lose_after() -> u32 {
@@ -184,6 +193,7 @@ impl Default for LikelihoodConfig {
             occluded_weight: one(),
             lose_after_frames: lose_after(),
             root_yaw_prior_deg: root_yaw_prior(),
+            root_side_lean_prior_deg: root_side_lean_prior(),
         }
     }
 }
@@ -333,6 +343,10 @@ pub struct TrackerConfig {
     /// lean").
     #[serde(default = "yes")]
     pub torso_lean: bool,
+    /// Track the torso's sideways lean too (the neck and shoulders swung out under a head
+    /// swayed over the hips, the shoulder line rolled with them; docs/tracker.md, "Torso lean").
+    #[serde(default = "yes")]
+    pub torso_side_lean: bool,
     /// Let each shoulder joint move off the model's place (forward and back, up and down, a
     /// little sideways) with its arm, placed by the arm's scores: the shoulder girdle's give,
     /// and the torso's turn the root sees only weakly (docs/tracker.md, "Shoulder offsets").
@@ -381,6 +395,7 @@ impl Default for TrackerConfig {
             transition: TransitionConfig::default(),
             estimate_lengths: true,
             torso_lean: true,
+            torso_side_lean: true,
             shoulder_offset: true,
             proposals: ProposalConfig::default(),
             smoothing_min_cutoff_hz: default_min_cutoff(),
