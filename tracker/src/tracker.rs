@@ -311,12 +311,10 @@ impl Tracker {
         // the best particle fits), in `part_scores` until the arm rounds.
         self.part_scores.clone_from(&self.scores);
         let yaws = self.root.particles().iter().map(|r| r.yaw_rad);
-        add_yaw_prior(&mut self.scores, yaws, |i| Filter::<RootSpace>::is_explorer(i, &root_t), lik);
-        if lik.root_side_lean_prior_deg > 0.0 {
-            let sides = self.root.particles().iter().map(|r| r.side_lean_rad);
-            let explorer = |i| Filter::<RootSpace>::is_explorer(i, &root_t);
-            add_prior(&mut self.scores, sides, explorer, lik.root_side_lean_prior_deg, lik.beta);
-        }
+        let explorer = |i| Filter::<RootSpace>::is_explorer(i, &root_t);
+        add_yaw_prior(&mut self.scores, yaws, explorer, lik);
+        let sides = self.root.particles().iter().map(|r| r.side_lean_rad);
+        add_prior(&mut self.scores, sides, explorer, lik.root_side_lean_prior_deg, lik.beta);
         self.root.update_judged(&self.scores, &self.part_scores, lik);
         let root = self.root.estimate;
         let head_mm = root.head_mm;
