@@ -1,4 +1,4 @@
-//! The filters' state spaces: the root (head centre, torso yaw and lean), one joint's swing (a
+//! The filters' state spaces: the root (head centre, torso yaw and leans), one joint's swing (a
 //! shoulder or an elbow, within its table 8 limits), and the whole upper-body pose.
 
 use glam::{DQuat, DVec3};
