@@ -37,7 +37,8 @@ impl TorsoFrame {
         // The torso frame faces -z, so a rotation by -lean about x moves what hangs below back (+z).
         // The sideways lean turns the forward-leaning torso about its front-to-back axis (z):
         // what hangs below (-y) swings toward +x, and the shoulder line rolls but keeps its
-        // yaw, so the yaw stays the shoulder line's (`torso_angles`).
+        // yaw, so the yaw stays the shoulder line's (`torso_angles`). Upright sideways, no
+        // third factor: the frame keeps the bits it had before the sideways lean.
         let lean_rotation = if side_lean_rad == 0.0 {
             rotation * DQuat::from_rotation_x(-lean_rad)
         } else {

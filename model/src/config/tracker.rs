@@ -344,7 +344,7 @@ pub struct TrackerConfig {
     #[serde(default = "yes")]
     pub torso_lean: bool,
     /// Track the torso's sideways lean too (the neck and shoulders swung out under a head
-    /// swayed over the hips, the shoulder line rolled with them; docs/tracker.md, "Torso lean").
+    /// swayed over the hips, the shoulder line rolled with them; docs/tracker.md, "Sideways lean").
     #[serde(default = "yes")]
     pub torso_side_lean: bool,
     /// Let each shoulder joint move off the model's place (forward and back, up and down, a
