@@ -12,8 +12,15 @@ use crate::round::{CameraReply, Round};
 /// parts), for occlusion and the overlap.
 pub(crate) const ARM_PARTS: usize = 2;
 
-/// A root particle as ellipsoids: head, shoulders, and the space above the head.
-pub(crate) const ROOT_PARTS: usize = 3;
+/// A root particle as ellipsoids: head, shoulders, the space above the head, and with
+/// `[tracker] root_chest` the chest.
+pub(crate) const fn root_parts(chest: bool) -> usize {
+    3 + chest as usize
+}
+
+/// Where the space above the head is among a root particle's parts; every other part is the
+/// body's and pools.
+pub(crate) const ROOT_ABOVE: usize = 2;
 
 /// Per arm hypothesis, the arm's two parts pooled over cameras and the whole hypothesis's
 /// overlap with the feature region.
@@ -79,12 +86,12 @@ pub(crate) fn whole_judged_scores(pooled: &[Pooled], lik: &LikelihoodConfig, out
     out.extend(pooled.iter().map(|p| p.score(&in_view)));
 }
 
-/// The root particles' scores into `scores`: head and shoulders pooled over cameras (into
-/// `pooled`), times `(1 - feature share above the head)^root_above_weight` (the space above,
-/// pooled into `above` from the `side` cameras, or all when None).
+/// The root particles' scores into `scores`: head, shoulders and (with `chest`) the chest
+/// pooled over cameras (into `pooled`), times `(1 - feature share above the head)^root_above_weight`
+/// (the space above, pooled into `above` from the `side` cameras, or all when None).
 pub(crate) fn root_scores(
     round: &Round,
-    particles: usize,
+    (particles, chest): (usize, bool),
     lik: &LikelihoodConfig,
     side: Option<&[String]>,
     [pooled, above]: [&mut Vec<Pooled>; 2],
@@ -94,13 +101,15 @@ pub(crate) fn root_scores(
         v.clear();
         v.resize(particles, Pooled::default());
     }
-    for (reply, chunks) in well_formed(round, ROOT_PARTS, particles) {
+    for (reply, chunks) in well_formed(round, root_parts(chest), particles) {
         let sees_above = side.is_none_or(|side| side.contains(&reply.camera));
         for (i, chunk) in chunks.enumerate() {
-            pooled[i].add(&chunk[0]);
-            pooled[i].add(&chunk[1]);
-            if sees_above {
-                above[i].add(&chunk[2]);
+            for (k, part) in chunk.iter().enumerate() {
+                if k != ROOT_ABOVE {
+                    pooled[i].add(part);
+                } else if sees_above {
+                    above[i].add(part);
+                }
             }
         }
     }
@@ -241,7 +250,7 @@ mod tests {
                 frame_index: 1,
                 capture_time_us: 0,
                 feature_total: 1000,
-                parts_per_particle: ROOT_PARTS as u16,
+                parts_per_particle: root_parts(false) as u16,
                 parts: vec![
                     part(100, 80, 400, 360),
                     part(200, 150, 900, 810),
@@ -256,24 +265,61 @@ mod tests {
         let round = Round { replies: vec![camera("left", 100), camera("right", 0)], missing: Vec::new() };
         let lik = LikelihoodConfig::default();
         let (mut pooled, mut above, mut scores) = (Vec::new(), Vec::new(), Vec::new());
-        root_scores(&round, 2, &lik, None, [&mut pooled, &mut above], &mut scores);
+        root_scores(&round, (2, false), &lik, None, [&mut pooled, &mut above], &mut scores);
         let plain = pooled[0].score(&lik);
         assert!(plain > 0.5, "{plain}");
         assert_eq!(scores[0], plain, "nothing above: the head and shoulders' score");
         assert!((scores[1] - plain * 0.75f64.sqrt()).abs() < 1e-12, "{} for {plain}", scores[1]);
         // Switched off, the space above does not count.
         let off = LikelihoodConfig { root_above_weight: 0.0, ..lik };
-        root_scores(&round, 2, &off, None, [&mut pooled, &mut above], &mut scores);
+        root_scores(&round, (2, false), &off, None, [&mut pooled, &mut above], &mut scores);
         assert_eq!(scores[0], scores[1]);
         // Only the side cameras' view of the space above counts.
         let right = ["right".to_owned()];
-        root_scores(&round, 2, &lik, Some(&right), [&mut pooled, &mut above], &mut scores);
+        root_scores(&round, (2, false), &lik, Some(&right), [&mut pooled, &mut above], &mut scores);
         assert_eq!(scores[0], scores[1]);
         // A reply of the wrong shape is left out.
         let mut bad = round.clone();
         bad.replies[0].scores.parts.pop();
-        root_scores(&bad, 2, &lik, None, [&mut pooled, &mut above], &mut scores);
+        root_scores(&bad, (2, false), &lik, None, [&mut pooled, &mut above], &mut scores);
         assert_eq!(pooled[0].boundary, 300);
+    }
+
+    #[test]
+    fn a_chest_pools_with_the_head_and_shoulders_and_the_space_above_stays_apart() {
+        let reply = CameraReply {
+            camera: "left".into(),
+            scores: Scores {
+                frame_index: 1,
+                capture_time_us: 0,
+                feature_total: 1000,
+                parts_per_particle: root_parts(true) as u16,
+                parts: vec![
+                    part(100, 80, 400, 360),
+                    part(200, 150, 900, 810),
+                    part(0, 0, 200, 50),
+                    part(300, 120, 1500, 600),
+                ],
+                bodies: Vec::new(),
+            },
+        };
+        let round = Round { replies: vec![reply], missing: Vec::new() };
+        let lik = LikelihoodConfig::default();
+        let (mut pooled, mut above, mut scores) = (Vec::new(), Vec::new(), Vec::new());
+        root_scores(&round, (1, true), &lik, None, [&mut pooled, &mut above], &mut scores);
+        assert_eq!((pooled[0].boundary, pooled[0].matched, pooled[0].inside), (600, 350, 2800));
+        assert_eq!((above[0].inside, above[0].inside_feature), (200, 50));
+        // A chest that fits worse than the head and shoulders lowers the score.
+        let without_chest = {
+            let mut p = Pooled::default();
+            p.add(&part(100, 80, 400, 360));
+            p.add(&part(200, 150, 900, 810));
+            p.score(&lik)
+        };
+        assert!(scores[0] < without_chest, "{} against {without_chest}", scores[0]);
+        // Read without the chest, the four-part reply is the wrong shape and left out.
+        root_scores(&round, (1, false), &lik, None, [&mut pooled, &mut above], &mut scores);
+        assert_eq!(pooled[0].boundary, 0);
     }
 
     #[test]

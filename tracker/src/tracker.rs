@@ -20,7 +20,7 @@ use crate::lengths::Lengths;
 use crate::likelihood::Pooled;
 use crate::proposals::Proposals;
 use crate::scores::{
-    ARM_PARTS, ROOT_PARTS, add_prior, add_yaw_prior, arm_scores, candidate_scores, pool, pool_arms, root_scores,
+    ARM_PARTS, add_prior, add_yaw_prior, arm_scores, candidate_scores, pool, pool_arms, root_parts, root_scores,
     whole_judged_scores,
 };
 use crate::spaces::{
@@ -286,7 +286,7 @@ impl Tracker {
         let t = &cfg.transition;
         let lik = &cfg.likelihood;
 
-        // Root phase: head and shoulders ellipsoids of every root particle. The root's explorers
+        // Root phase: head, shoulders and chest ellipsoids of every root particle. The root's explorers
         // (none by default) are a swarm searching beside the track (`explorer_swarm`): a wrong
         // place the root locked on is left once the swarm finds a better one, and a far-off
         // explorer that scores well once does not move the whole body. Heads seen by fewer
@@ -299,12 +299,17 @@ impl Tracker {
             self.ellipsoids.push((&torso.head_part(&dims)).into());
             self.ellipsoids.push((&torso.shoulders_part(&dims)).into());
             self.ellipsoids.push((&torso.above_head_part(&dims)).into());
+            if cfg.root_chest {
+                self.ellipsoids.push((&torso.chest_part(&dims)).into());
+            }
         }
-        let round = transport.round(frame, Particles::parts(ROOT_PARTS as u16, &self.ellipsoids));
+        let ppp = root_parts(cfg.root_chest);
+        let round = transport.round(frame, Particles::parts(ppp as u16, &self.ellipsoids));
         self.log.note(&round);
         let (pooled, above) = (&mut self.pooled, &mut self.above);
         let side = self.side_cameras.as_deref();
-        root_scores(&round, self.root.particles().len(), lik, side, [pooled, above], &mut self.scores);
+        let shape = (self.root.particles().len(), cfg.root_chest);
+        root_scores(&round, shape, lik, side, [pooled, above], &mut self.scores);
         let heads = self.root.particles().iter().map(|r| r.head_mm);
         out_of_view_scores_nothing(&self.views, heads, &mut [&mut self.scores]);
         // The yaw's prior ranks the turns; the thresholds read the scores without it (how well
@@ -667,7 +672,8 @@ mod tests {
             self.probes += usize::from(parts_mode && ppp == 1);
             let part = |k: usize| {
                 // The root's third part is the space above the head: empty.
-                let above = parts_mode && ppp == ROOT_PARTS && k % ROOT_PARTS == 2;
+                let root = ppp == root_parts(false) || ppp == root_parts(true);
+                let above = parts_mode && root && k % ppp == crate::scores::ROOT_ABOVE;
                 PartCounts {
                     projected: true,
                     inside: 100,

@@ -17,7 +17,7 @@ pub struct TorsoFrame {
     pub neck_mm: DVec3,
     /// Torso -> world rotation (yaw only): the frame the arms' swings are measured in.
     pub rotation: DQuat,
-    /// The yaw and the forward lean: the frame the neck and the shoulder line hang in.
+    /// The yaw and the two leans: the frame the neck, the shoulder line and the chest hang in.
     pub lean_rotation: DQuat,
 }
 
@@ -83,7 +83,29 @@ impl TorsoFrame {
             rotation: self.lean_rotation,
         }
     }
+
+    /// The chest below the shoulders ellipsoid, in the leaning frame: the upper trunk, wider
+    /// than deep, so its outline turns with the torso. The shoulders ellipsoid alone is flat
+    /// and thin, and a roll of it traded against a turn (docs/tracker.md, "Chest"); the chest
+    /// outline below it tells the two apart. Sizes are shares of the body height (full width
+    /// 0.19, height 0.18, depth 0.12; its centre 0.12 below the shoulders ellipsoid's).
+    pub fn chest_part(&self, dims: &BodyDims) -> Ellipsoid {
+        let h = dims.height_mm;
+        let shoulders = self.shoulders_part(dims);
+        Ellipsoid {
+            centre_mm: shoulders.centre_mm - self.lean_rotation * DVec3::new(0.0, CHEST_BELOW * h, 0.0),
+            semi_axes_mm: DVec3::new(CHEST_WIDTH, CHEST_HEIGHT, CHEST_DEPTH) * (0.5 * h),
+            rotation: self.lean_rotation,
+        }
+    }
 }
+
+/// The chest ellipsoid's full width, height and depth, and its centre's drop below the
+/// shoulders ellipsoid's centre, as shares of the body height ([`TorsoFrame::chest_part`]).
+const CHEST_WIDTH: f64 = 0.19;
+const CHEST_HEIGHT: f64 = 0.18;
+const CHEST_DEPTH: f64 = 0.12;
+const CHEST_BELOW: f64 = 0.12;
 
 /// One arm segment: its ellipsoid, proximal and distal joints and its frame.
 #[derive(Debug, Clone, Copy, PartialEq)]

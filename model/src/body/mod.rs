@@ -250,6 +250,24 @@ mod tests {
     }
 
     #[test]
+    fn the_chest_hangs_below_the_shoulders_in_the_leaning_frame_and_is_wider_than_deep() {
+        let d = dims();
+        let head = DVec3::new(0.0, 1640.0, 1000.0);
+        let upright = TorsoFrame::leaning(&d, head, 0.0, 0.0, 0.0);
+        let (chest, shoulders) = (upright.chest_part(&d), upright.shoulders_part(&d));
+        let below = shoulders.centre_mm - chest.centre_mm;
+        assert!((below - DVec3::new(0.0, 0.12 * d.height_mm, 0.0)).length() < 1e-9, "{below}");
+        let axes = chest.semi_axes_mm;
+        assert!(axes.x > 1.5 * axes.z && axes.y > axes.z, "{axes}");
+        // Turned and leaning, the chest keeps its place in the leaning frame.
+        let leaning = TorsoFrame::leaning(&d, head, 0.4, 0.3, 0.2);
+        let (chest, shoulders) = (leaning.chest_part(&d), leaning.shoulders_part(&d));
+        let local = leaning.lean_rotation.inverse() * (shoulders.centre_mm - chest.centre_mm);
+        assert!((local - DVec3::new(0.0, 0.12 * d.height_mm, 0.0)).length() < 1e-9, "{local}");
+        assert!(chest.rotation.angle_between(leaning.lean_rotation) < 1e-9);
+    }
+
+    #[test]
     fn swing_limits_cannot_wrap_around() {
         let l = limits();
         let mut rng = Rng::new(9);

@@ -347,6 +347,11 @@ pub struct TrackerConfig {
     /// swayed over the hips, the shoulder line rolled with them; docs/tracker.md, "Sideways lean").
     #[serde(default = "yes")]
     pub torso_side_lean: bool,
+    /// Score the root with a chest ellipsoid below the shoulders too (pooled with the head and
+    /// shoulders): the trunk's outline tells a turn of the torso from a roll of the shoulder
+    /// line (docs/tracker.md, "Chest"). The decomposed scheme only.
+    #[serde(default = "yes")]
+    pub root_chest: bool,
     /// Let each shoulder joint move off the model's place (forward and back, up and down, a
     /// little sideways) with its arm, placed by the arm's scores: the shoulder girdle's give,
     /// and the torso's turn the root sees only weakly (docs/tracker.md, "Shoulder offsets").
@@ -396,6 +401,7 @@ impl Default for TrackerConfig {
             estimate_lengths: true,
             torso_lean: true,
             torso_side_lean: true,
+            root_chest: true,
             shoulder_offset: true,
             proposals: ProposalConfig::default(),
             smoothing_min_cutoff_hz: default_min_cutoff(),
