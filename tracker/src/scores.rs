@@ -240,27 +240,35 @@ mod tests {
         assert_eq!(same, [0.5, 0.5]);
     }
 
-    #[test]
-    fn feature_above_the_head_lowers_a_root_score() {
-        // Two root particles with the same head and shoulders counts; above the first nothing,
-        // above the second a quarter feature. Two cameras: their counts pool.
-        let camera = |name: &str, above_feature: u32| CameraReply {
-            camera: name.into(),
+    /// A camera's reply to a root round of 1000 feature pixels.
+    fn root_reply(camera: &str, chest: bool, parts: Vec<PartCounts>) -> CameraReply {
+        CameraReply {
+            camera: camera.into(),
             scores: Scores {
                 frame_index: 1,
                 capture_time_us: 0,
                 feature_total: 1000,
-                parts_per_particle: root_parts(false) as u16,
-                parts: vec![
-                    part(100, 80, 400, 360),
-                    part(200, 150, 900, 810),
-                    part(0, 0, 200, 0),
-                    part(100, 80, 400, 360),
-                    part(200, 150, 900, 810),
-                    part(0, 0, 200, above_feature),
-                ],
+                parts_per_particle: root_parts(chest) as u16,
+                parts,
                 bodies: Vec::new(),
             },
+        }
+    }
+
+    #[test]
+    fn feature_above_the_head_lowers_a_root_score() {
+        // Two root particles with the same head and shoulders counts; above the first nothing,
+        // above the second a quarter feature. Two cameras: their counts pool.
+        let camera = |name: &str, above_feature: u32| {
+            let parts = vec![
+                part(100, 80, 400, 360),
+                part(200, 150, 900, 810),
+                part(0, 0, 200, 0),
+                part(100, 80, 400, 360),
+                part(200, 150, 900, 810),
+                part(0, 0, 200, above_feature),
+            ];
+            root_reply(name, false, parts)
         };
         let round = Round { replies: vec![camera("left", 100), camera("right", 0)], missing: Vec::new() };
         let lik = LikelihoodConfig::default();
@@ -287,22 +295,9 @@ mod tests {
 
     #[test]
     fn a_chest_pools_with_the_head_and_shoulders_and_the_space_above_stays_apart() {
-        let reply = CameraReply {
-            camera: "left".into(),
-            scores: Scores {
-                frame_index: 1,
-                capture_time_us: 0,
-                feature_total: 1000,
-                parts_per_particle: root_parts(true) as u16,
-                parts: vec![
-                    part(100, 80, 400, 360),
-                    part(200, 150, 900, 810),
-                    part(0, 0, 200, 50),
-                    part(300, 120, 1500, 600),
-                ],
-                bodies: Vec::new(),
-            },
-        };
+        let parts =
+            vec![part(100, 80, 400, 360), part(200, 150, 900, 810), part(0, 0, 200, 50), part(300, 120, 1500, 600)];
+        let reply = root_reply("left", true, parts);
         let round = Round { replies: vec![reply], missing: Vec::new() };
         let lik = LikelihoodConfig::default();
         let (mut pooled, mut above, mut scores) = (Vec::new(), Vec::new(), Vec::new());
