@@ -121,7 +121,22 @@ impl Space for RootSpace {
     /// seen by head and shoulders alone, stays where the arms fit it. Explorers of any yaw had
     /// turned clay's torso 28 degrees in one frame with the arms up (frame 648), which threw
     /// both arms off.
+    ///
+    /// Half of them are turners instead: the estimate's head and leans with a yaw anywhere in
+    /// its range. The yaw runs on its velocity, and a turn the root overshot had no particle
+    /// near the right yaw to come back by (mocap-punch seed 6, frames 50 to 80: up to 100
+    /// degrees off while the boxer turned back, the root's best score down from 0.59 to 0.44).
+    /// A turner that scores better anchors the swarm, which climbs from it (docs/tracker.md,
+    /// "Turners").
     fn explore(&self, estimate: &Root, rng: &mut Rng) -> Root {
+        if rng.uniform() < 0.5 {
+            let b = &self.bounds;
+            return self.clamp(Root {
+                head_mm: estimate.head_mm + gaussian3(rng) * 30.0,
+                yaw_rad: rng.range(b.yaw.0, b.yaw.1),
+                ..*estimate
+            });
+        }
         let head = self.random(rng).head_mm;
         self.clamp(Root {
             head_mm: head,
