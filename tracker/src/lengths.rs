@@ -23,10 +23,11 @@ const HEIGHT_GAIN: f64 = 0.1;
 /// Confident head heights kept for the standing height: 10 s at 30 fps. The upper body model
 /// has no knees: a person who crouches lowers the head, and a height read from each frame's
 /// head shrank the whole body with it (mocap-punch's boxer crouches by up to 43 cm for 4 s,
-/// frames 300 to 420, and the model shrank by a fifth there).
+/// frames 300 to 420, which the proportions read as a user 46 cm shorter).
 const HEIGHT_WINDOW: usize = 300;
-/// The standing head is the window's head below which this share of it lies: a person stands
-/// most of the time, and a few heads tracked too high do not lift it.
+/// The standing head is the window's head below which this share of it lies: the size holds
+/// while the user stands for at least the rest of the window (a crouch of up to 8 s in 10), and
+/// heads tracked too high on less than that do not lift it.
 const HEIGHT_QUANTILE: f64 = 0.8;
 /// How far the forearm may depart from the proportions: some four standard deviations of the
 /// forearm-to-height ratio among adults.

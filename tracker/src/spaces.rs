@@ -124,8 +124,8 @@ impl Space for RootSpace {
     ///
     /// Half of them are turners instead: the estimate's head and leans with a yaw anywhere in
     /// its range. The yaw runs on its velocity, and a turn the root overshot had no particle
-    /// near the right yaw to come back by (mocap-punch seed 6, frames 50 to 80: up to 100
-    /// degrees off while the boxer turned back, the root's best score down from 0.59 to 0.44).
+    /// near the right yaw to come back by (mocap-punch seed 6, frames 59 to 77: 60 to 100
+    /// degrees off while the boxer turned back, the root's best score down from 0.59 to 0.43).
     /// A turner that scores better anchors the swarm, which climbs from it (docs/tracker.md,
     /// "Turners").
     fn explore(&self, estimate: &Root, rng: &mut Rng) -> Root {
