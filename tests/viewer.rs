@@ -45,7 +45,8 @@ fn the_viewer_shows_the_booth_live_and_switches_a_plugin_in_chromium() {
         ],
     );
     demo.wait_stderr(&format!("demo: viewer on http://{viewer_s}"), Duration::from_secs(120));
-    demo.wait_stderr("demo: publishing", Duration::from_secs(60));
+    // The booth renders its frames ahead first (some 15 s here, more on a busy machine).
+    demo.wait_stderr("demo: publishing", Duration::from_secs(180));
 
     let screenshot = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("viewer.png");
     let _ = std::fs::remove_file(&screenshot);

@@ -10,6 +10,7 @@ pub mod fuzz;
 pub mod image;
 pub mod motion;
 pub mod publish;
+pub mod recording;
 pub mod render;
 pub mod scenario;
 pub mod subject;
@@ -22,6 +23,7 @@ use ww_model::body::Joints;
 use ww_model::config::{Booth, ConfigError, UnknownCamera};
 
 pub use motion::{Motion, MotionError};
+pub use recording::{RecordReport, Recording};
 pub use render::{RenderStats, Renderer};
 pub use scenario::Scenario;
 pub use subject::{Skeleton, SubjectDims};

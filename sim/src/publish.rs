@@ -12,6 +12,10 @@
 //! token) has published `{prefix}/hands` for frame k, or else until every live camera agent has
 //! reported frame k in its status. With nobody listening it runs flat out. A consumer that does
 //! not answer within the timeout is counted as a stall and the run goes on.
+//!
+//! With a [`Recording`] (`ww sim publish --record N`, which `ww demo` uses) the frames it holds
+//! are replayed instead of traced: the same bytes, without the tracing's CPU beside the
+//! consumers.
 
 use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -26,7 +30,7 @@ use zenoh::qos::{CongestionControl, Priority};
 use zenoh::sample::SampleKind;
 use zenoh::{Session, Wait};
 
-use crate::{Sim, SimScratch};
+use crate::{Recording, Sim, SimScratch};
 
 /// How frames are paced.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -60,6 +64,8 @@ pub struct PublishOptions {
     pub wait_agents: usize,
     /// Before the first frame, wait (as above) for the tracker.
     pub wait_tracker: bool,
+    /// Frames rendered ahead ([`Sim::record`]), replayed instead of traced when they are due.
+    pub recording: Option<Arc<Recording>>,
 }
 
 impl Default for PublishOptions {
@@ -74,6 +80,7 @@ impl Default for PublishOptions {
             wait_agents: 0,
             wait_tracker: false,
             in_flight: 1,
+            recording: None,
         }
     }
 }
@@ -207,10 +214,12 @@ pub fn publish(
     // The wire frame already rendered into `buffers` (lockstep renders the next frame while
     // the last is being tracked, as a camera exposes its next frame meanwhile).
     let mut rendered: Option<u64> = None;
+    let live = Recording::default();
+    let recording = opts.recording.as_deref().unwrap_or(&live);
     while !stop.load(Ordering::Relaxed) {
         let Ok(frame) = scene_of(seq) else { break };
         if rendered != Some(seq) {
-            render_all(sim, frame, &mut buffers);
+            render_all(sim, recording, frame, &mut buffers);
         }
         // Stamped when the frame is complete, as a camera driver stamps a frame it delivers.
         let capture_us = now_us();
@@ -243,7 +252,7 @@ pub fn publish(
         match opts.pacing {
             Pacing::Lockstep => {
                 if let Ok(next) = scene_of(seq + 1) {
-                    render_all(sim, next, &mut buffers);
+                    render_all(sim, recording, next, &mut buffers);
                     rendered = Some(seq + 1);
                 }
                 let (lock, cvar) = &*acks;
@@ -285,11 +294,12 @@ pub fn publish(
     Ok(report)
 }
 
-/// Renders every camera's frame (the empty booth for `None`), one thread per camera.
-fn render_all(sim: &Sim, frame: Option<u64>, buffers: &mut [(SimScratch, Vec<u8>)]) {
+/// Every camera's frame (the empty booth for `None`), replayed or rendered, one thread per
+/// camera.
+fn render_all(sim: &Sim, recording: &Recording, frame: Option<u64>, buffers: &mut [(SimScratch, Vec<u8>)]) {
     std::thread::scope(|s| {
         for (cam, (scratch, out)) in buffers.iter_mut().enumerate() {
-            s.spawn(move || sim.render(cam, frame.unwrap_or(0), frame.is_some(), scratch, out));
+            s.spawn(move || sim.frame_into(recording, cam, frame, scratch, out));
         }
     });
 }

@@ -64,6 +64,11 @@ pub struct BoothRunArgs {
     /// Also serve the web viewer (`--viewer` alone: on 127.0.0.1:8080); open it in a browser.
     #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = "127.0.0.1:8080")]
     viewer: Option<String>,
+    /// Trace each booth frame while the pipeline runs, instead of rendering the frames ahead
+    /// and replaying them (the cameras' simulation then takes CPU the agents and the tracker
+    /// need; on real booth PCs each camera has its own hardware).
+    #[arg(long)]
+    live_render: bool,
     /// Show every child's log lines.
     #[arg(long)]
     verbose: bool,
@@ -71,11 +76,21 @@ pub struct BoothRunArgs {
     booth: BoothArg,
 }
 
+/// Frames the booth renders ahead for a run of `seconds` (`None`: one pass of the scenario):
+/// half again the scenario's rate, since a lockstep pipeline may run faster than real time;
+/// frames past them are traced when due.
+fn frames_ahead(scenario: &Path, seconds: Option<f64>) -> anyhow::Result<u64> {
+    let scenario = ww_sim::Scenario::load(scenario)?;
+    Ok(seconds.map_or(scenario.frame_count(), |s| (s * scenario.file.fps * 1.5).ceil() as u64))
+}
+
 /// A child `ww` process; its stdin is the stop pipe, its stderr lines arrive on a channel.
 struct Node {
     name: String,
     child: Child,
     lines: mpsc::Receiver<String>,
+    /// Its lines are printed as they come.
+    verbose: bool,
 }
 
 impl Node {
@@ -113,17 +128,40 @@ impl Node {
                 let _ = tx.send(line);
             }
         });
-        Ok(Self { name: name.to_owned(), child, lines })
+        Ok(Self { name: name.to_owned(), child, lines, verbose })
     }
 
     /// Waits for a log line containing `needle`; the child's last lines explain a failure.
     fn wait_for(&mut self, needle: &str, timeout: Duration) -> anyhow::Result<()> {
+        self.wait_showing(needle, None, &std::sync::atomic::AtomicBool::new(false), timeout)
+    }
+
+    /// [`Self::wait_for`], printing the lines that contain `show` (progress) meanwhile and
+    /// giving up quietly once `stop` is set.
+    fn wait_showing(
+        &mut self,
+        needle: &str,
+        show: Option<&str>,
+        stop: &std::sync::atomic::AtomicBool,
+        timeout: Duration,
+    ) -> anyhow::Result<()> {
         let deadline = Instant::now() + timeout;
         let mut last = Vec::new();
         loop {
-            match self.lines.recv_timeout(deadline.saturating_duration_since(Instant::now())) {
+            if stop.load(Ordering::Relaxed) {
+                return Ok(());
+            }
+            // In slices, so a stop is seen within a tenth of a second.
+            let slice = deadline.saturating_duration_since(Instant::now()).min(Duration::from_millis(100));
+            match self.lines.recv_timeout(slice) {
                 Ok(line) if line.contains(needle) => return Ok(()),
-                Ok(line) => last.push(line),
+                Ok(line) => {
+                    if show.is_some_and(|s| line.contains(s)) && !self.verbose {
+                        eprintln!("demo: {line}");
+                    }
+                    last.push(line);
+                }
+                Err(mpsc::RecvTimeoutError::Timeout) if Instant::now() < deadline => {}
                 Err(_) => {
                     let status = self.child.try_wait().ok().flatten();
                     let why = status.map_or_else(|| "did not get ready".to_owned(), |s| format!("exited ({s})"));
@@ -313,7 +351,11 @@ impl DemoArgs {
             // quietly.
             let _ = super::write_stdout(format_args!("{}\n", watch.line(t_s)));
         })?;
-        outln!("{}", summary(&watch, elapsed));
+        if watch.tracking.1 == 0 {
+            eprintln!("demo: stopped before a frame with the person was tracked");
+        } else {
+            outln!("{}", summary(&watch, elapsed));
+        }
         Ok(ExitCode::SUCCESS)
     }
 }
@@ -337,6 +379,8 @@ impl BoothRunArgs {
         let booth_file = self.booth.booth.to_string_lossy().into_owned();
         let booth = self.booth.load()?;
         let scenario = self.scenario.to_string_lossy().into_owned();
+        // Read before anything starts: a bad scenario file is reported at once.
+        let ahead = if self.live_render { 0 } else { frames_ahead(&self.scenario, seconds)? };
         let endpoint = format!("tcp/127.0.0.1:{}", self.port);
         let v = self.verbose;
         let mut nodes = Nodes::default();
@@ -409,10 +453,18 @@ impl BoothRunArgs {
         if seconds.is_some() {
             args.push("--repeat");
         }
+        let ahead = ahead.to_string();
+        args.extend(["--record", ahead.as_str()]);
         // The booth stands in for the cameras, which have their own hardware: it renders in
         // the time the agents and the tracker leave rather than competing with them for it.
-        let sim = Node::spawn_at("sim", &args, v, Some(SIM_NICE))?;
+        let mut sim = Node::spawn_at("sim", &args, v, Some(SIM_NICE))?;
+        // Rendering ahead takes some 10 ms a frame on two cores; the run's clock starts after it.
+        let recorded = sim.wait_showing("sim: publishing", Some("sim: record"), stop, Duration::from_secs(900));
         nodes.0.push(sim);
+        recorded?;
+        if stop.load(Ordering::Relaxed) {
+            return Ok((Watch::default(), 0.0)); // Ctrl-C while rendering ahead
+        }
         eprintln!("demo: publishing {scenario}; Ctrl-C stops");
 
         let start = Instant::now();

@@ -77,6 +77,11 @@ pub enum SimCommand {
         /// work on the next frame while the tracker works on this one).
         #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..=8))]
         in_flight: u64,
+        /// Render the scenario's first N frames before publishing and replay them when due (the
+        /// same bytes, with no tracing beside the consumers, as a camera's own hardware would
+        /// deliver them); frames past N are traced when due. At most 3 GiB is kept.
+        #[arg(long, default_value_t = 0, value_name = "FRAMES")]
+        record: u64,
         #[command(flatten)]
         booth: BoothArg,
         #[command(flatten)]
@@ -102,6 +107,26 @@ fn load(booth: &BoothArg, scenario: &std::path::Path) -> anyhow::Result<(ww_mode
     let booth = booth.load()?;
     let sim = Sim::load(&booth, scenario)?;
     Ok((booth, sim))
+}
+
+/// Most memory a recording holds (some 1400 frames of three cameras with a person close by).
+const RECORD_MAX_BYTES: usize = 3 << 30;
+
+/// Renders `frames` frames ahead on every core, with a progress line a second.
+fn record_ahead(sim: &Sim, frames: u64, stop: &std::sync::atomic::AtomicBool) -> ww_sim::Recording {
+    let threads = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
+    let wanted = frames.min(sim.frame_count());
+    eprintln!("sim: recording {wanted} frames of {} cameras ahead ({threads} threads)", sim.camera_names().len());
+    let (recording, report) =
+        sim.record(frames, threads, RECORD_MAX_BYTES, stop, |done, of| eprintln!("sim: recording, {done}/{of} frames"));
+    eprintln!(
+        "sim: recorded {} frames in {:.1} s ({:.0} MB){}",
+        report.frames,
+        report.elapsed_s,
+        report.bytes as f64 / 1e6,
+        if report.frames < wanted { "; the memory budget is spent, later frames are traced when due" } else { "" }
+    );
+    recording
 }
 
 fn check_frame(sim: &Sim, frame: u64) -> anyhow::Result<()> {
@@ -146,10 +171,13 @@ impl SimCommand {
                 wait_tracker,
                 ack_timeout_ms,
                 in_flight,
+                record,
                 booth,
                 zenoh,
             } => {
                 let (_, sim) = load(&booth, &scenario)?;
+                let stop = ww_net::stop_on_signal();
+                let recording = (record > 0).then(|| std::sync::Arc::new(record_ahead(&sim, record, &stop)));
                 let keys = zenoh.keys()?;
                 let session = zenoh::Wait::wait(zenoh::open(zenoh.zenoh_config()?)).map_err(|e| {
                     anyhow::anyhow!("cannot open a zenoh session (connect {}): {e}", zenoh.endpoints().join(", "))
@@ -164,8 +192,8 @@ impl SimCommand {
                     wait_agents,
                     wait_tracker,
                     in_flight,
+                    recording,
                 };
-                let stop = ww_net::stop_on_signal();
                 eprintln!(
                     "sim: publishing {} ({} frames at {} fps) on {}/cam/*/raw",
                     sim.scenario.file.name,

@@ -164,7 +164,27 @@ impl Renderer {
         scratch: &mut Scratch,
         out: &mut [u8],
     ) -> RenderStats {
-        self.render_with(camera, prims, frame, true, scratch, out)
+        let stats = self.render_with(camera, prims, true, scratch, out);
+        self.sensor(camera, frame, out);
+        stats
+    }
+
+    /// [`Self::render`] without the sensor's flicker and noise: the lit booth with the person
+    /// and its shadow (what a recording keeps; [`Self::sensor`] finishes the frame).
+    pub fn render_scene(
+        &self,
+        camera: usize,
+        prims: &[Primitive],
+        scratch: &mut Scratch,
+        out: &mut [u8],
+    ) -> RenderStats {
+        self.render_with(camera, prims, true, scratch, out)
+    }
+
+    /// A camera's view of the lit, empty booth (RGB, `width * height * 3` bytes): every frame
+    /// before the person, its shadow and the sensor.
+    pub fn lit_booth(&self, camera: usize) -> &[u8] {
+        self.views[camera].lit.as_flattened()
     }
 
     /// [`Self::render`] with every pixel tested against every part: the reference.
@@ -176,14 +196,15 @@ impl Renderer {
         scratch: &mut Scratch,
         out: &mut [u8],
     ) -> RenderStats {
-        self.render_with(camera, prims, frame, false, scratch, out)
+        let stats = self.render_with(camera, prims, false, scratch, out);
+        self.sensor(camera, frame, out);
+        stats
     }
 
     fn render_with(
         &self,
         camera: usize,
         prims: &[Primitive],
-        frame: u64,
         adaptive: bool,
         scratch: &mut Scratch,
         out: &mut [u8],
@@ -201,7 +222,6 @@ impl Renderer {
         self.trace_person(view, prims, adaptive, scratch, out, &mut stats);
         stats.person = scratch.hit.iter().filter(|&&h| h != passes::NO_PART).count();
         self.shade_booth(view, prims, adaptive, scratch, out, &mut stats);
-        self.sensor(camera, frame, out);
         stats
     }
 
@@ -288,7 +308,7 @@ impl Renderer {
 
     /// Flicker (one gain per camera and frame) and sensor noise, in place. The noise is a window
     /// of the seeded table starting at a per-frame random offset (two plain loops, vectorised).
-    fn sensor(&self, camera: usize, frame: u64, out: &mut [u8]) {
+    pub fn sensor(&self, camera: usize, frame: u64, out: &mut [u8]) {
         let mut rng = Rng::derive(self.seed, (frame << 8) | camera as u64);
         let gain = (1.0 + self.flicker * rng.normal()).clamp(0.5, 1.5);
         let g = (gain * NOISE_SCALE).round() as i32;
