@@ -74,3 +74,45 @@ fn silhouette_is_identical_in_wasm_and_native() {
     let on = parity::<ww_plugin_silhouette::Silhouette>(shipped::SILHOUETTE, b"train_frames=10", "ceiling", 10, 6);
     assert!(on > 5000, "{on} pixels on");
 }
+
+/// The silhouette's per-pixel kernel, four lanes at a time, against its scalar reference:
+/// the same foreground bytes and the same learned means, bit for bit, frame after frame.
+#[test]
+fn the_silhouettes_lane_kernel_is_its_scalar_reference() {
+    use ww_plugin_silhouette::{Rule, classify, classify_lanes};
+    let (w, h, frames) = frames("left", 1, 6);
+    let n = (w * h) as usize;
+    // A model from the empty booth's frame, with spreads and normalisers that vary per pixel
+    // (and one odd pixel count, so the scalar tail runs too).
+    let n = n - 3;
+    let empty = &frames[0];
+    let mean: [Vec<f32>; 3] = std::array::from_fn(|c| (0..n).map(|i| f32::from(empty[i * 3 + c])).collect());
+    let inv_var: [Vec<f32>; 3] =
+        std::array::from_fn(|c| (0..n).map(|i| 1.0 / (2.0 + ((i * 7 + c) % 13) as f32)).collect());
+    let b2: Vec<f32> = (0..n).map(|i| 0.25 + (i % 5) as f32 * 0.3).collect();
+    let rule = Rule { cd_threshold_sq: 36.0, min_brightness: 0.4, max_brightness: 1.6, learning_rate: 0.02 };
+    let (mut m_ref, mut m_lanes) = (mean.clone(), mean);
+    let (mut out_ref, mut out_lanes) = (vec![0u8; n], vec![1u8; n]);
+    let mut foreground = 0;
+    for f in &frames[1..] {
+        let input = &f[..n * 3];
+        let [a, b, c] = &mut m_ref;
+        classify(input, &mut out_ref, [a, b, c], [&inv_var[0], &inv_var[1], &inv_var[2]], &b2, &rule);
+        let [a, b, c] = &mut m_lanes;
+        classify_lanes(input, &mut out_lanes, [a, b, c], [&inv_var[0], &inv_var[1], &inv_var[2]], &b2, &rule);
+        assert!(
+            out_ref == out_lanes,
+            "{} pixels differ",
+            out_ref.iter().zip(&out_lanes).filter(|(x, y)| x != y).count()
+        );
+        for c in 0..3 {
+            assert!(
+                m_ref[c].iter().zip(&m_lanes[c]).all(|(x, y)| x.to_bits() == y.to_bits()),
+                "channel {c}'s means differ"
+            );
+        }
+        foreground += out_ref.iter().filter(|&&v| v == 255).count();
+    }
+    // Both outcomes occur: the person is foreground, most of the booth is not.
+    assert!(foreground > 5000 && foreground < 6 * n / 2, "{foreground} foreground pixels");
+}

@@ -19,7 +19,11 @@
 //! the edges alone, `output=0` the mask alone (255).
 //!
 //! Arithmetic is f32 in a fixed order without square roots (the chromaticity distortion is
-//! compared squared), so the wasm build gives the same bits as the native one.
+//! compared squared), so the wasm build gives the same bits as the native one. The per-pixel
+//! kernel ([`classify`], the scalar reference) runs four pixels at a time ([`classify_lanes`]:
+//! simd128 instructions in wasm, plain lanes the compiler vectorises natively) over a model
+//! kept in one plane a channel; each lane does the reference's operations in its order, and
+//! `camera-agent/tests/parity.rs` checks the bits on the booth's frames.
 
 #![no_std]
 
@@ -64,10 +68,11 @@ pub struct Silhouette {
     grey: Vec<u8>,
     learning_rate: f32,
     frames_seen: u32,
-    /// Mean colour per pixel and channel.
-    mean: Vec<f32>,
-    /// 1 / s^2 per pixel and channel.
-    inv_var: Vec<f32>,
+    /// Mean colour per channel and pixel: one plane a channel, so the per-pixel loop reads
+    /// each channel as a row of lanes (it vectorises).
+    mean: [Vec<f32>; 3],
+    /// 1 / s^2 per channel and pixel, planes as `mean`.
+    inv_var: [Vec<f32>; 3],
     /// Mean of CD^2 per pixel.
     b2: Vec<f32>,
     /// Training sums: colour, colour squared, CD^2.
@@ -118,8 +123,8 @@ edge_threshold=12: grey-level step between foreground neighbours that makes an i
             grey: vec![0; n],
             learning_rate: params.f32("learning_rate", 0.02, 0.0, 1.0)?,
             frames_seen: 0,
-            mean: vec![0.0; n * 3],
-            inv_var: vec![0.0; n * 3],
+            mean: [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
+            inv_var: [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
             b2: vec![MIN_B2; n],
             sum: vec![0.0; n * 3],
             sum_sq: vec![0.0; n * 3],
@@ -140,7 +145,8 @@ edge_threshold=12: grey-level step between foreground neighbours that makes an i
         } else if k < self.train_frames {
             // Second half: the spread of the chromaticity distortion with that mean.
             for (i, px) in input.chunks_exact(self.channels).enumerate() {
-                let (_, cd2) = distortions(px, &self.mean[i * 3..i * 3 + 3], &self.inv_var[i * 3..i * 3 + 3]);
+                let (m, iv) = (&self.mean, &self.inv_var);
+                let (_, cd2) = distortions(px, [m[0][i], m[1][i], m[2][i]], [iv[0][i], iv[1][i], iv[2][i]]);
                 self.sum_cd[i] += cd2;
             }
             if k + 1 == self.train_frames {
@@ -166,22 +172,199 @@ edge_threshold=12: grey-level step between foreground neighbours that makes an i
 
 impl Silhouette {
     fn classify(&mut self, input: &[u8], output: &mut [u8]) {
-        let lr = self.learning_rate;
-        let (cd_sq, min_b, max_b) = (self.cd_threshold_sq, self.min_brightness, self.max_brightness);
-        // Zipped per-pixel slices: no index arithmetic or bounds check per pixel (this loop runs
-        // over every pixel of every frame).
-        let pixels = input.chunks_exact(self.channels).zip(output.iter_mut());
-        let model = self.mean.chunks_exact_mut(3).zip(self.inv_var.chunks_exact(3)).zip(&self.b2);
-        for ((px, out), ((e, iv), &b2)) in pixels.zip(model) {
-            let (alpha, cd2) = distortions(px, e, iv);
-            if cd2 > cd_sq * b2 || alpha < min_b || alpha > max_b {
-                *out = 255;
-            } else {
-                *out = 0;
-                for (m, &v) in e.iter_mut().zip(px) {
-                    *m += lr * (f32::from(v) - *m);
-                }
+        let rule = Rule {
+            cd_threshold_sq: self.cd_threshold_sq,
+            min_brightness: self.min_brightness,
+            max_brightness: self.max_brightness,
+            learning_rate: self.learning_rate,
+        };
+        let [m0, m1, m2] = &mut self.mean;
+        let [v0, v1, v2] = &self.inv_var;
+        classify_lanes(input, output, [m0, m1, m2], [v0, v1, v2], &self.b2, &rule);
+    }
+}
+
+/// How [`classify`] judges a pixel and learns the background.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rule {
+    /// The chromaticity distortion's threshold, squared (in its own spreads).
+    pub cd_threshold_sq: f32,
+    /// Brightness below which a pixel is too dark to be a shadow.
+    pub min_brightness: f32,
+    /// Brightness above which a pixel is too bright to be a highlight.
+    pub max_brightness: f32,
+    /// How fast background pixels update the mean.
+    pub learning_rate: f32,
+}
+
+/// The reference: classifies every pixel of `input` (RGB) into `output` (255 foreground, 0
+/// background) against the model planes `mean` and `inv_var` and the normalisers `b2`, and
+/// moves the mean of background pixels towards them.
+pub fn classify(input: &[u8], output: &mut [u8], mean: [&mut [f32]; 3], inv_var: [&[f32]; 3], b2: &[f32], rule: &Rule) {
+    let [m0, m1, m2] = mean;
+    let [v0, v1, v2] = inv_var;
+    let pixels = input.chunks_exact(3).zip(output.iter_mut());
+    let means = m0.iter_mut().zip(m1.iter_mut()).zip(m2.iter_mut());
+    let spreads = v0.iter().zip(v1).zip(v2).zip(b2);
+    for ((px, out), (((e0, e1), e2), (((&iv0, &iv1), &iv2), &b2))) in pixels.zip(means.zip(spreads)) {
+        let (alpha, cd2) = distortions(px, [*e0, *e1, *e2], [iv0, iv1, iv2]);
+        let foreground = cd2 > rule.cd_threshold_sq * b2 || alpha < rule.min_brightness || alpha > rule.max_brightness;
+        *out = if foreground { 255 } else { 0 };
+        if !foreground {
+            for (m, &v) in [e0, e1, e2].into_iter().zip(px) {
+                *m += rule.learning_rate * (f32::from(v) - *m);
             }
+        }
+    }
+}
+
+/// Pixels [`classify_lanes`] takes at once.
+const LANES: usize = 4;
+
+/// [`classify`] four pixels at a time: every step is one operation on four lanes with no
+/// branch, which the compiler turns into vector instructions (simd128 in wasm, SSE natively;
+/// the scalar loop stays scalar). Each lane does the reference's operations in its order, so the
+/// bits are the reference's (checked in `camera-agent/tests/parity.rs` on the booth's frames).
+pub fn classify_lanes(
+    input: &[u8],
+    output: &mut [u8],
+    mean: [&mut [f32]; 3],
+    inv_var: [&[f32]; 3],
+    b2: &[f32],
+    rule: &Rule,
+) {
+    let n = output.len().min(input.len() / 3).min(b2.len());
+    let full = n / LANES * LANES;
+    let [m0, m1, m2] = mean;
+    let [v0, v1, v2] = inv_var;
+    {
+        // Fixed-size chunks: the lanes' indices are constants, with no bounds checks.
+        let pixels = input[..full * 3].as_chunks::<{ 3 * LANES }>().0.iter();
+        let pixels = pixels.zip(output[..full].as_chunks_mut::<LANES>().0);
+        let means = m0[..full].as_chunks_mut::<LANES>().0.iter_mut().zip(m1[..full].as_chunks_mut::<LANES>().0);
+        let means = means.zip(m2[..full].as_chunks_mut::<LANES>().0);
+        let spreads = v0[..full].as_chunks::<LANES>().0.iter().zip(v1[..full].as_chunks::<LANES>().0);
+        let spreads = spreads.zip(v2[..full].as_chunks::<LANES>().0).zip(b2[..full].as_chunks::<LANES>().0);
+        for ((px, out), (((e0, e1), e2), (((iv0, iv1), iv2), b2))) in pixels.zip(means.zip(spreads)) {
+            #[cfg(target_arch = "wasm32")]
+            wasm::four(px, out, [e0, e1, e2], [iv0, iv1, iv2], b2, rule);
+            #[cfg(not(target_arch = "wasm32"))]
+            four(px, out, [e0, e1, e2], [iv0, iv1, iv2], b2, rule);
+        }
+    }
+    classify(
+        &input[full * 3..n * 3],
+        &mut output[full..n],
+        [&mut m0[full..n], &mut m1[full..n], &mut m2[full..n]],
+        [&v0[full..n], &v1[full..n], &v2[full..n]],
+        &b2[full..n],
+        rule,
+    );
+}
+
+type Lanes = [f32; LANES];
+
+/// [`four`] in simd128 instructions.
+#[cfg(target_arch = "wasm32")]
+mod wasm {
+    use core::arch::wasm32::{
+        f32x4_add, f32x4_convert_u32x4, f32x4_div, f32x4_gt, f32x4_lt, f32x4_mul, f32x4_splat, f32x4_sub,
+        i8x16_narrow_i16x8, i8x16_shuffle, i16x8_narrow_i32x4, i32x4_extract_lane, u16x8_extend_high_u8x16,
+        u16x8_extend_low_u8x16, u32x4_extend_high_u16x8, u32x4_extend_low_u16x8, v128, v128_bitselect, v128_load,
+        v128_or, v128_store,
+    };
+
+    use super::{LANES, Lanes, Rule};
+
+    fn load(v: &Lanes) -> v128 {
+        // SAFETY: `v` is 16 readable bytes; wasm loads need no alignment.
+        unsafe { v128_load(v.as_ptr().cast()) }
+    }
+
+    fn store(v: v128, to: &mut Lanes) {
+        // SAFETY: `to` is 16 writable bytes; wasm stores need no alignment.
+        unsafe { v128_store(to.as_mut_ptr().cast(), v) }
+    }
+
+    /// The reference's operations, in its order, on four lanes.
+    #[inline(always)]
+    pub(super) fn four(
+        px: &[u8; 3 * LANES],
+        out: &mut [u8; LANES],
+        e: [&mut Lanes; 3],
+        iv: [&Lanes; 3],
+        b2: &Lanes,
+        rule: &Rule,
+    ) {
+        let mut bytes = [0u8; 16];
+        bytes[..3 * LANES].copy_from_slice(px);
+        // SAFETY: `bytes` is 16 readable bytes.
+        let rgb = unsafe { v128_load(bytes.as_ptr().cast()) };
+        // Planes: red of the four pixels, then green, then blue.
+        let planar = i8x16_shuffle::<0, 3, 6, 9, 1, 4, 7, 10, 2, 5, 8, 11, 12, 13, 14, 15>(rgb, rgb);
+        let (low, high) = (u16x8_extend_low_u8x16(planar), u16x8_extend_high_u8x16(planar));
+        let i = [
+            f32x4_convert_u32x4(u32x4_extend_low_u16x8(low)),
+            f32x4_convert_u32x4(u32x4_extend_high_u16x8(low)),
+            f32x4_convert_u32x4(u32x4_extend_low_u16x8(high)),
+        ];
+        let m = [load(e[0]), load(e[1]), load(e[2])];
+        let s = [load(iv[0]), load(iv[1]), load(iv[2])];
+        let (mul, add, sub) = (f32x4_mul, f32x4_add, f32x4_sub);
+        let num = add(add(mul(mul(i[0], m[0]), s[0]), mul(mul(i[1], m[1]), s[1])), mul(mul(i[2], m[2]), s[2]));
+        let den = add(add(mul(mul(m[0], m[0]), s[0]), mul(mul(m[1], m[1]), s[1])), mul(mul(m[2], m[2]), s[2]));
+        let alpha = v128_bitselect(f32x4_div(num, den), f32x4_splat(1.0), f32x4_gt(den, f32x4_splat(0.0)));
+        let d = [sub(i[0], mul(alpha, m[0])), sub(i[1], mul(alpha, m[1])), sub(i[2], mul(alpha, m[2]))];
+        let cd2 = add(add(mul(mul(d[0], d[0]), s[0]), mul(mul(d[1], d[1]), s[1])), mul(mul(d[2], d[2]), s[2]));
+        let foreground = v128_or(
+            v128_or(
+                f32x4_gt(cd2, mul(f32x4_splat(rule.cd_threshold_sq), load(b2))),
+                f32x4_lt(alpha, f32x4_splat(rule.min_brightness)),
+            ),
+            f32x4_gt(alpha, f32x4_splat(rule.max_brightness)),
+        );
+        // All-ones lanes narrow to 255, zero lanes to 0.
+        let narrow = i16x8_narrow_i32x4(foreground, foreground);
+        let narrow = i8x16_narrow_i16x8(narrow, narrow);
+        *out = i32x4_extract_lane::<0>(narrow).to_le_bytes();
+        let lr = f32x4_splat(rule.learning_rate);
+        for (c, plane) in e.into_iter().enumerate() {
+            let learned = add(m[c], mul(lr, sub(i[c], m[c])));
+            store(v128_bitselect(m[c], learned, foreground), plane);
+        }
+    }
+}
+
+/// One value a lane.
+#[inline(always)]
+fn lanes(f: impl FnMut(usize) -> f32) -> Lanes {
+    core::array::from_fn(f)
+}
+
+/// Four pixels of [`classify_lanes`] in plain lanes, which the native compiler vectorises; wasm's
+/// lane conversions come out scalar that way, so wasm has its own ([`wasm::four`]).
+#[cfg(not(target_arch = "wasm32"))]
+#[inline(always)]
+fn four(px: &[u8; 3 * LANES], out: &mut [u8; LANES], e: [&mut Lanes; 3], iv: [&Lanes; 3], b2: &Lanes, rule: &Rule) {
+    let i: [Lanes; 3] = core::array::from_fn(|c| lanes(|l| f32::from(px[l * 3 + c])));
+    let m: [Lanes; 3] = [*e[0], *e[1], *e[2]];
+    let s: [Lanes; 3] = [*iv[0], *iv[1], *iv[2]];
+    // The reference's expressions (distortions()), lane by lane.
+    let num = lanes(|l| i[0][l] * m[0][l] * s[0][l] + i[1][l] * m[1][l] * s[1][l] + i[2][l] * m[2][l] * s[2][l]);
+    let den = lanes(|l| m[0][l] * m[0][l] * s[0][l] + m[1][l] * m[1][l] * s[1][l] + m[2][l] * m[2][l] * s[2][l]);
+    let alpha = lanes(|l| if den[l] > 0.0 { num[l] / den[l] } else { 1.0 });
+    let d: [Lanes; 3] = core::array::from_fn(|c| lanes(|l| i[c][l] - alpha[l] * m[c][l]));
+    let cd2 = lanes(|l| d[0][l] * d[0][l] * s[0][l] + d[1][l] * d[1][l] * s[1][l] + d[2][l] * d[2][l] * s[2][l]);
+    let foreground: [bool; LANES] = core::array::from_fn(|l| {
+        (cd2[l] > rule.cd_threshold_sq * b2[l]) | (alpha[l] < rule.min_brightness) | (alpha[l] > rule.max_brightness)
+    });
+    for l in 0..LANES {
+        out[l] = if foreground[l] { 255 } else { 0 };
+    }
+    for (c, plane) in e.into_iter().enumerate() {
+        for l in 0..LANES {
+            let learned = m[c][l] + rule.learning_rate * (i[c][l] - m[c][l]);
+            plane[l] = if foreground[l] { m[c][l] } else { learned };
         }
     }
 }
@@ -233,20 +416,21 @@ fn accumulate(input: &[u8], sum: &mut [f32], sum_sq: &mut [f32]) {
     }
 }
 
-fn finish_mean(sum: &[f32], sum_sq: &[f32], n: u32, mean: &mut [f32], inv_var: &mut [f32]) {
+/// The mean and inverse variance planes from the interleaved training sums.
+fn finish_mean(sum: &[f32], sum_sq: &[f32], n: u32, mean: &mut [Vec<f32>; 3], inv_var: &mut [Vec<f32>; 3]) {
     let n = n as f32;
-    for i in 0..mean.len() {
+    for i in 0..sum.len() {
         let m = sum[i] / n;
         let var = (sum_sq[i] / n - m * m).max(MIN_SIGMA * MIN_SIGMA);
-        mean[i] = m;
-        inv_var[i] = 1.0 / var;
+        mean[i % 3][i / 3] = m;
+        inv_var[i % 3][i / 3] = 1.0 / var;
     }
 }
 
 /// Brightness distortion alpha and squared chromaticity distortion of pixel `px` against mean
 /// `e` with inverse variances `iv` (Horprasert eq. 3 and 4).
 #[inline]
-fn distortions(px: &[u8], e: &[f32], iv: &[f32]) -> (f32, f32) {
+fn distortions(px: &[u8], e: [f32; 3], iv: [f32; 3]) -> (f32, f32) {
     let (i0, i1, i2) = (f32::from(px[0]), f32::from(px[1]), f32::from(px[2]));
     let num = i0 * e[0] * iv[0] + i1 * e[1] * iv[1] + i2 * e[2] * iv[2];
     let den = e[0] * e[0] * iv[0] + e[1] * e[1] * iv[1] + e[2] * e[2] * iv[2];
