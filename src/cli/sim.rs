@@ -109,7 +109,7 @@ fn load(booth: &BoothArg, scenario: &std::path::Path) -> anyhow::Result<(ww_mode
     Ok((booth, sim))
 }
 
-/// Most memory a recording holds (some 1400 frames of three cameras with a person close by).
+/// Most memory a recording holds: some 8000 frames of gestures' three cameras (370 KB a frame).
 const RECORD_MAX_BYTES: usize = 3 << 30;
 
 /// Renders `frames` frames ahead on every core, with a progress line a second.
