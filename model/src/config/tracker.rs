@@ -204,7 +204,10 @@ impl Default for LikelihoodConfig {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TransitionConfig {
-    /// Standard deviation of the velocity's scale (the thesis's V, around 1).
+    /// Standard deviation of the velocity's scale (the thesis's V, around 1). 0.7 by default
+    /// (the thesis: a variance of 1, "a complete acceleration or deceleration"): at 0.5 few
+    /// particles kept up with a motion that stops or turns back within a frame or two, such as
+    /// a boxer's punches and turns (docs/tracker.md, "The velocity's spread").
     pub velocity_sigma: f64,
     /// Mean share of the parent joint's velocity (the thesis's H).
     pub parent_share: f64,
@@ -258,7 +261,7 @@ fn default_shoulder_offset_return() -> f64 {
 impl Default for TransitionConfig {
     fn default() -> Self {
         Self {
-            velocity_sigma: 0.5,
+            velocity_sigma: 0.7,
             parent_share: 0.3,
             swing_diffusion_deg: 4.0,
             position_diffusion_mm: 12.0,
