@@ -42,12 +42,13 @@ impl SparseFrame {
         if let Some(start) = open {
             frame.runs.push([start, (lit.len() / 3) as u32 - start]);
         }
+        frame.runs.shrink_to_fit();
+        // Kept for the whole run: sized once, exactly.
+        frame.rgb.reserve_exact(frame.runs.iter().map(|&[_, len]| len as usize * 3).sum());
         for &[start, len] in &frame.runs {
             let (a, b) = (start as usize * 3, (start + len) as usize * 3);
             frame.rgb.extend_from_slice(&scene[a..b]);
         }
-        frame.rgb.shrink_to_fit();
-        frame.runs.shrink_to_fit();
         frame
     }
 
@@ -89,11 +90,6 @@ impl Recording {
     /// Scene frames recorded.
     pub fn frames(&self) -> u64 {
         self.frames.iter().filter(|f| f.is_some()).count() as u64
-    }
-
-    /// Memory the recorded frames hold, bytes.
-    pub fn bytes(&self) -> usize {
-        self.frames.iter().flatten().flatten().map(SparseFrame::bytes).sum()
     }
 
     fn get(&self, frame: u64, camera: usize) -> Option<&SparseFrame> {
@@ -167,7 +163,7 @@ impl Sim {
         });
         let report = RecordReport {
             frames: recording.frames(),
-            bytes: recording.bytes(),
+            bytes: spent.into_inner(),
             elapsed_s: start.elapsed().as_secs_f64(),
         };
         (recording, report)
@@ -183,23 +179,15 @@ impl Sim {
         scratch: &mut SimScratch,
         out: &mut [u8],
     ) {
-        let sparse = match frame {
-            Some(k) => recording.get(k, camera),
-            None => None,
-        };
-        match (frame, sparse) {
-            (Some(k), Some(sparse)) => {
+        match frame.and_then(|k| Some((k, recording.get(k, camera)?))) {
+            Some((k, sparse)) => {
                 out.copy_from_slice(self.renderer.lit_booth(camera));
                 sparse.apply(out);
                 self.renderer.sensor(camera, k, out);
             }
-            (None, _) => {
-                // The empty booth: nothing to trace (the renderer's empty frame uses frame 0).
-                out.copy_from_slice(self.renderer.lit_booth(camera));
-                self.renderer.sensor(camera, 0, out);
-            }
-            (Some(k), None) => {
-                self.render(camera, k, true, scratch, out);
+            // Not recorded, or the empty booth (nothing to trace there).
+            None => {
+                self.render(camera, frame.unwrap_or(0), frame.is_some(), scratch, out);
             }
         }
     }

@@ -58,15 +58,13 @@ const MIN_B2: f32 = 0.25;
 pub struct Silhouette {
     channels: usize,
     train_frames: u32,
-    cd_threshold_sq: f32,
-    min_brightness: f32,
-    max_brightness: f32,
+    /// The thresholds and the learning rate of the per-pixel model.
+    rule: Rule,
     output: Output,
     edge_threshold: u8,
     width: usize,
     mask: Vec<u8>,
     grey: Vec<u8>,
-    learning_rate: f32,
     frames_seen: u32,
     /// Mean colour per channel and pixel: one plane a channel, so the per-pixel loop reads
     /// each channel as a row of lanes (it vectorises).
@@ -106,22 +104,25 @@ edge_threshold=12: grey-level step between foreground neighbours that makes an i
         }
         let n = width as usize * height as usize;
         let cd = params.f32("cd_threshold", 6.0, 0.1, 1000.0)?;
+        let train_frames = params.u32("train_frames", 30, 4, 10_000)?;
+        let min_brightness = params.f32("min_brightness", 0.4, 0.0, 1.0)?;
+        let max_brightness = params.f32("max_brightness", 1.6, 1.0, 100.0)?;
+        let output = params.u32("output", 2, 0, 2)?;
+        let edge_threshold = params.u32("edge_threshold", 12, 0, 255)? as u8;
+        let learning_rate = params.f32("learning_rate", 0.02, 0.0, 1.0)?;
         Ok(Self {
             channels: 3,
-            train_frames: params.u32("train_frames", 30, 4, 10_000)?,
-            cd_threshold_sq: cd * cd,
-            min_brightness: params.f32("min_brightness", 0.4, 0.0, 1.0)?,
-            max_brightness: params.f32("max_brightness", 1.6, 1.0, 100.0)?,
-            output: match params.u32("output", 2, 0, 2)? {
+            train_frames,
+            rule: Rule { cd_threshold_sq: cd * cd, min_brightness, max_brightness, learning_rate },
+            output: match output {
                 0 => Output::Mask,
                 1 => Output::Edges,
                 _ => Output::Regions,
             },
-            edge_threshold: params.u32("edge_threshold", 12, 0, 255)? as u8,
+            edge_threshold,
             width: width as usize,
             mask: vec![0; n],
             grey: vec![0; n],
-            learning_rate: params.f32("learning_rate", 0.02, 0.0, 1.0)?,
             frames_seen: 0,
             mean: [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
             inv_var: [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
@@ -172,15 +173,9 @@ edge_threshold=12: grey-level step between foreground neighbours that makes an i
 
 impl Silhouette {
     fn classify(&mut self, input: &[u8], output: &mut [u8]) {
-        let rule = Rule {
-            cd_threshold_sq: self.cd_threshold_sq,
-            min_brightness: self.min_brightness,
-            max_brightness: self.max_brightness,
-            learning_rate: self.learning_rate,
-        };
         let [m0, m1, m2] = &mut self.mean;
         let [v0, v1, v2] = &self.inv_var;
-        classify_lanes(input, output, [m0, m1, m2], [v0, v1, v2], &self.b2, &rule);
+        classify_lanes(input, output, [m0, m1, m2], [v0, v1, v2], &self.b2, &self.rule);
     }
 }
 
@@ -221,10 +216,11 @@ pub fn classify(input: &[u8], output: &mut [u8], mean: [&mut [f32]; 3], inv_var:
 /// Pixels [`classify_lanes`] takes at once.
 const LANES: usize = 4;
 
-/// [`classify`] four pixels at a time: every step is one operation on four lanes with no
-/// branch, which the compiler turns into vector instructions (simd128 in wasm, SSE natively;
-/// the scalar loop stays scalar). Each lane does the reference's operations in its order, so the
-/// bits are the reference's (checked in `camera-agent/tests/parity.rs` on the booth's frames).
+/// [`classify`] four pixels at a time, with no branch: simd128 instructions in wasm
+/// (`wasm::four`), plain lanes natively (`four`, which the compiler vectorises), and the
+/// reference for the last pixels when the count is not a multiple of four. Each lane does the
+/// reference's operations in its order, so the bits are the reference's (checked in
+/// `camera-agent/tests/parity.rs` on the booth's frames).
 pub fn classify_lanes(
     input: &[u8],
     output: &mut [u8],
@@ -233,10 +229,14 @@ pub fn classify_lanes(
     b2: &[f32],
     rule: &Rule,
 ) {
-    let n = output.len().min(input.len() / 3).min(b2.len());
-    let full = n / LANES * LANES;
     let [m0, m1, m2] = mean;
     let [v0, v1, v2] = inv_var;
+    // The pixels every slice holds (the reference zips them, so it stops there too).
+    let n = [output.len(), input.len() / 3, b2.len(), m0.len(), m1.len(), m2.len(), v0.len(), v1.len(), v2.len()]
+        .into_iter()
+        .min()
+        .unwrap_or(0);
+    let full = n / LANES * LANES;
     {
         // Fixed-size chunks: the lanes' indices are constants, with no bounds checks.
         let pixels = input[..full * 3].as_chunks::<{ 3 * LANES }>().0.iter();
