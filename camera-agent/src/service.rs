@@ -85,8 +85,15 @@ impl ScoringService {
             }
             self.counts.clear();
             self.counts.resize(self.parts.len(), PartCounts::default());
-            let body =
-                self.scorer.score_particle_in_context(&frame.maps, &self.parts, context, occlusion, &mut self.counts);
+            let cover_only = self.own_cover_only(req.cover_only);
+            let body = self.scorer.score_particle_in_context(
+                &frame.maps,
+                &self.parts,
+                context,
+                occlusion,
+                cover_only,
+                &mut self.counts,
+            );
             // Invalid ellipsoids (NaN, non-positive axes) count as not projected.
             let mut k = context;
             for &ok in &self.valid {
@@ -103,5 +110,62 @@ impl ScoringService {
             }
         }
         Ok(scores)
+    }
+
+    /// The request's coverage-only bits over this particle's valid own parts (an invalid part
+    /// is not among `self.parts`, so the bits after it move down).
+    fn own_cover_only(&self, cover_only: u16) -> u16 {
+        if cover_only == 0 || self.valid.iter().all(|&v| v) {
+            return cover_only;
+        }
+        let mut out = 0;
+        let mut k = 0;
+        for (i, &ok) in self.valid.iter().enumerate() {
+            if ok {
+                out |= ((cover_only >> i) & 1) << k;
+                k += 1;
+            }
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+
+    use glam::{DQuat, DVec3};
+    use ww_model::wire::{FrameSelector, ScoreMode, WireEllipsoid};
+
+    use super::*;
+    use crate::fuzz::scoring_fixture;
+
+    fn scores(service: &mut ScoringService, ring: &RwLock<Ring>, req: &ScoreRequest) -> Vec<PartCounts> {
+        let reply = service.handle(&req.encode(), ring);
+        reply.result.unwrap().parts
+    }
+
+    #[test]
+    fn a_cover_only_bit_stays_with_its_part_after_an_invalid_one() {
+        let (mut service, ring) = scoring_fixture().unwrap();
+        let part = |x: f64| {
+            WireEllipsoid::from(&Ellipsoid {
+                centre_mm: DVec3::new(x, 1300.0, 1000.0),
+                semi_axes_mm: DVec3::new(80.0, 150.0, 80.0),
+                rotation: DQuat::IDENTITY,
+            })
+        };
+        let invalid = WireEllipsoid { semi_axes_mm: [0.0, 1.0, 1.0], ..part(0.0) };
+        let req = |parts: Vec<WireEllipsoid>, cover_only| {
+            ScoreRequest::new(1, FrameSelector::Index(1), ScoreMode::Parts, 3, parts).with_cover_only(cover_only)
+        };
+        let full = scores(&mut service, &ring, &req(vec![part(-150.0), part(0.0), part(150.0)], 0));
+        assert!(full.iter().all(|c| c.boundary > 0), "{full:?}");
+        // The first part invalid, the third cover-only: the second keeps its boundary.
+        let got = scores(&mut service, &ring, &req(vec![invalid, part(0.0), part(150.0)], 0b100));
+        assert_eq!(got[0], PartCounts::default(), "an invalid part is not projected");
+        assert_eq!(got[1], full[1], "the unmarked part after the invalid one");
+        assert_eq!((got[2].inside, got[2].inside_feature), (full[2].inside, full[2].inside_feature));
+        assert_eq!((got[2].boundary, got[2].boundary_matched, got[2].boundary_dist_sum), (0, 0, 0));
     }
 }

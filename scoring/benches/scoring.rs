@@ -45,11 +45,21 @@ fn bench(c: &mut Criterion) {
                 rotation: DQuat::IDENTITY,
             },
         ),
+        (
+            // A hull probe's cell (docs/tracker.md, "Hand proposals").
+            "probe_cell",
+            Ellipsoid {
+                centre_mm: DVec3::new(300.0, 1300.0, 1200.0),
+                semi_axes_mm: DVec3::splat(50.0),
+                rotation: DQuat::IDENTITY,
+            },
+        ),
     ];
     let mut g = c.benchmark_group("score_part");
     for (name, e) in &parts {
         g.bench_function(format!("{name}_conic"), |b| b.iter(|| scorer.conic(e)));
         g.bench_function(format!("{name}_fast"), |b| b.iter(|| scorer.score_part(&maps, e)));
+        g.bench_function(format!("{name}_cover"), |b| b.iter(|| scorer.cover_part(&maps, e)));
         let mut out = [PartCounts::default()];
         g.bench_function(format!("{name}_reference"), |b| {
             b.iter(|| reference::score_particle(&scorer, &maps, std::slice::from_ref(e), false, &mut out))

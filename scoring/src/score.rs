@@ -124,6 +124,14 @@ impl Scorer {
         out[0]
     }
 
+    /// One part's coverage on its own: [`Self::score_part`]'s `projected`, `inside` and
+    /// `inside_feature`, the boundary left at zero (and not walked).
+    pub fn cover_part(&mut self, maps: &FeatureMaps, e: &Ellipsoid) -> PartCounts {
+        let mut out = [PartCounts::default()];
+        self.score_particle_in_context(maps, std::slice::from_ref(e), 0, false, 1, &mut out);
+        out[0]
+    }
+
     /// Scores the parts of one particle into `out` (one entry per part). With `occlusion`, a
     /// part's boundary pixels inside a nearer part (by centre depth) are left out, and the
     /// union's counts are returned.
@@ -134,18 +142,21 @@ impl Scorer {
         occlusion: bool,
         out: &mut [PartCounts],
     ) -> BodyCounts {
-        self.score_particle_in_context(maps, parts, 0, occlusion, out)
+        self.score_particle_in_context(maps, parts, 0, occlusion, 0, out)
     }
 
     /// [`Self::score_particle`] where the first `context` parts (an arm hypothesis's head and
     /// shoulders) are there only to occlude and for the union: their counts, `out[..context]`,
-    /// are left as they are, which saves correcting them for the other parts' occlusion.
+    /// are left as they are, which saves correcting them for the other parts' occlusion. Own
+    /// part `k` (`parts[context + k]`) with bit `k` of `cover_only` set is counted for its
+    /// coverage only: its boundary counts are zero, and not walked (it still occludes).
     pub fn score_particle_in_context(
         &mut self,
         maps: &FeatureMaps,
         parts: &[Ellipsoid],
         context: usize,
         occlusion: bool,
+        cover_only: u16,
         out: &mut [PartCounts],
     ) -> BodyCounts {
         let (w, h) = (maps.width() as i32, maps.height() as i32);
@@ -178,11 +189,22 @@ impl Scorer {
             if occlusion { self.shared.prepare(&self.parts, kept, maps, &mut self.runs, &mut self.scratch) } else { 0 };
         if shared > context {
             out[context..shared].copy_from_slice(&self.shared.counts()[context..]);
+            for (k, counts) in out[context..shared].iter_mut().enumerate() {
+                if covers_only(cover_only, k) {
+                    *counts = PartCounts {
+                        boundary: 0,
+                        boundary_matched: 0,
+                        boundary_dist_sum: 0,
+                        boundary_occluded: 0,
+                        ..*counts
+                    };
+                }
+            }
         }
         for (i, counts) in out.iter_mut().enumerate().take(parts.len()).skip(shared.max(context)) {
             let part = &self.parts[i];
             *counts = part.inside(maps);
-            if !counts.projected {
+            if !counts.projected || covers_only(cover_only, i - context) {
                 continue;
             }
             // The parts nearer than this one (by centre depth), once for all its rows.
@@ -223,6 +245,11 @@ impl Scorer {
         }
         body
     }
+}
+
+/// Whether own part `k` is counted for its coverage only.
+fn covers_only(cover_only: u16, k: usize) -> bool {
+    k < 16 && cover_only & (1 << k) != 0
 }
 
 /// The image rows some of `parts` cover.

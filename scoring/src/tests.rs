@@ -205,7 +205,7 @@ fn parts_repeated_across_particles_and_frames_score_as_if_new() {
                 // The head and shoulders as context only (an arm round's request): the same
                 // counts for the arm's parts and the same union.
                 let mut own = [PartCounts::default(); 4];
-                let body = context_scorer.score_particle_in_context(&maps, &parts, 2, true, &mut own);
+                let body = context_scorer.score_particle_in_context(&maps, &parts, 2, true, 0, &mut own);
                 assert_eq!(own[2..], slow[2..], "{} frame {frame}, in context", view.name);
                 assert_eq!(body, slow_body, "{} frame {frame}, in context", view.name);
             }
@@ -284,7 +284,7 @@ fn parts_repeated_behind_changing_ones_score_as_if_new() {
                 }
                 let parts = [head, shoulders, upper, around(&mut rng, 150.0)];
                 let (mut fast, mut slow) = ([PartCounts::default(); 4], [PartCounts::default(); 4]);
-                let fast_body = scorer.score_particle_in_context(&maps, &parts, 2, true, &mut fast);
+                let fast_body = scorer.score_particle_in_context(&maps, &parts, 2, true, 0, &mut fast);
                 let slow_body = reference::score_particle(&scorer, &maps, &parts, true, &mut slow);
                 assert_eq!(fast[2..], slow[2..], "{} frame {frame} particle {k}", view.name);
                 assert_eq!(fast_body, slow_body, "{} frame {frame} particle {k}", view.name);
@@ -296,4 +296,56 @@ fn parts_repeated_behind_changing_ones_score_as_if_new() {
         }
     }
     assert!(repeats > 250, "{repeats} repeats");
+}
+
+#[test]
+fn coverage_only_parts_count_the_references_inside_and_no_boundary() {
+    // The parts a request marks cover-only get the reference's inside counts and zero
+    // boundary; the parts beside them are counted as if none were marked, with and without
+    // occlusion (a cover-only part still occludes), and in an arm round's context.
+    let mut rng = Rng::new(17);
+    let mut covered = 0;
+    for view in views() {
+        let (w, h) = (view.width_px as usize, view.height_px as usize);
+        let mut maps = FeatureMaps::new(12, 2.0);
+        maps.build(&feature_image(&mut rng, w, h), w);
+        let mut scorer = Scorer::new(&view);
+        for round in 0..40 {
+            let centre = DVec3::new(rng.range(-200.0, 200.0), rng.range(1100.0, 1500.0), rng.range(800.0, 1200.0));
+            let parts: Vec<Ellipsoid> = (0..4)
+                .map(|_| Ellipsoid {
+                    centre_mm: centre + DVec3::new(rng.normal(), rng.normal(), rng.normal()) * 150.0,
+                    ..random_part(&mut rng)
+                })
+                .collect();
+            let (occlusion, context) = (round % 2 == 1, if round % 4 == 3 { 2 } else { 0 });
+            let mask = 1 + rng.below(3) as u16; // own part 0, 1 or both
+            let mut full = [PartCounts::default(); 4];
+            let mut cover = [PartCounts::default(); 4];
+            let full_body = scorer.score_particle_in_context(&maps, &parts, context, occlusion, 0, &mut full);
+            let body = scorer.score_particle_in_context(&maps, &parts, context, occlusion, mask, &mut cover);
+            let mut slow = [PartCounts::default(); 4];
+            reference::score_particle(&scorer, &maps, &parts, occlusion, &mut slow);
+            assert_eq!(body, full_body, "{}: the union", view.name);
+            for k in 0..4 - context {
+                let (c, f, r) = (cover[context + k], full[context + k], slow[context + k]);
+                if mask & (1 << k) == 0 {
+                    assert_eq!(c, f, "{}: own part {k} unmarked", view.name);
+                    continue;
+                }
+                assert_eq!((c.projected, c.inside, c.inside_feature), (r.projected, r.inside, r.inside_feature));
+                assert_eq!((c.boundary, c.boundary_matched, c.boundary_dist_sum, c.boundary_occluded), (0, 0, 0, 0));
+                covered += usize::from(r.boundary > 0 && c.inside_feature > 0);
+            }
+        }
+        let cell = Ellipsoid {
+            centre_mm: DVec3::new(0.0, 1300.0, 1000.0),
+            semi_axes_mm: DVec3::splat(50.0),
+            ..random_part(&mut rng)
+        };
+        let (c, f) = (scorer.cover_part(&maps, &cell), scorer.score_part(&maps, &cell));
+        assert_eq!((c.inside, c.inside_feature, c.boundary), (f.inside, f.inside_feature, 0), "{}: a cell", view.name);
+        assert!(f.boundary > 0, "{}: the cell is in view", view.name);
+    }
+    assert!(covered > 40, "marked parts must have had a boundary and feature inside ({covered})");
 }

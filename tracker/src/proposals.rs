@@ -52,7 +52,8 @@ impl Proposals {
         t: &TransitionConfig,
     ) -> Round {
         self.hull.push_cells(torso, dims, &mut self.ellipsoids);
-        let round = transport.round(frame, Particles::parts(1, &self.ellipsoids));
+        // A cell is read for its coverage only.
+        let round = transport.round(frame, Particles::parts(1, &self.ellipsoids).cover_only(1));
         self.hull.read(&round);
         self.hull.find_targets(torso, dims, joints);
         let jitter = 0.5 * self.hull.cell_mm();

@@ -34,17 +34,24 @@ pub struct Particles<'a> {
     pub parts_per_particle: u16,
     /// The particles' own parts, particle by particle.
     pub ellipsoids: &'a [WireEllipsoid],
+    /// Own parts (a bit each) counted for their coverage only: their boundary is not read.
+    pub cover_only: u16,
 }
 
 impl<'a> Particles<'a> {
     /// Each part scored on its own.
     pub fn parts(parts_per_particle: u16, ellipsoids: &'a [WireEllipsoid]) -> Self {
-        Self { mode: ScoreMode::Parts, shared: &[], parts_per_particle, ellipsoids }
+        Self { mode: ScoreMode::Parts, shared: &[], parts_per_particle, ellipsoids, cover_only: 0 }
     }
 
     /// A particle's parts scored together, after `shared`.
     pub fn whole(shared: &'a [WireEllipsoid], parts_per_particle: u16, ellipsoids: &'a [WireEllipsoid]) -> Self {
-        Self { mode: ScoreMode::WholeBody, shared, parts_per_particle, ellipsoids }
+        Self { mode: ScoreMode::WholeBody, shared, parts_per_particle, ellipsoids, cover_only: 0 }
+    }
+
+    /// With own part `k` counted for its coverage only where bit `k` is set.
+    pub fn cover_only(self, cover_only: u16) -> Self {
+        Self { cover_only, ..self }
     }
 
     /// The scoring request `id` for frame `frame`.
@@ -52,6 +59,7 @@ impl<'a> Particles<'a> {
         let ellipsoids = self.ellipsoids.to_vec();
         ScoreRequest::new(id, FrameSelector::Index(frame), self.mode, self.parts_per_particle, ellipsoids)
             .with_shared(self.shared.to_vec())
+            .with_cover_only(self.cover_only)
     }
 }
 

@@ -20,8 +20,8 @@ use crate::lengths::Lengths;
 use crate::likelihood::Pooled;
 use crate::proposals::Proposals;
 use crate::scores::{
-    ARM_PARTS, add_prior, add_yaw_prior, arm_scores, candidate_scores, pool, pool_arms, root_parts, root_scores,
-    whole_judged_scores,
+    ARM_PARTS, ROOT_ABOVE, add_prior, add_yaw_prior, arm_scores, candidate_scores, pool, pool_arms, root_parts,
+    root_scores, whole_judged_scores,
 };
 use crate::spaces::{
     LEAN_RANGE_RAD, PoseSpace, Root, RootBounds, RootSpace, SIDE_LEAN_RANGE_RAD, Shoulder, ShoulderSpace, SwingSpace,
@@ -304,7 +304,9 @@ impl Tracker {
             }
         }
         let ppp = root_parts(cfg.root_chest);
-        let round = transport.round(frame, Particles::parts(ppp as u16, &self.ellipsoids));
+        // The space above the head is read for its coverage only.
+        let particles = Particles::parts(ppp as u16, &self.ellipsoids).cover_only(1 << ROOT_ABOVE);
+        let round = transport.round(frame, particles);
         self.log.note(&round);
         let (pooled, above) = (&mut self.pooled, &mut self.above);
         let side = self.side_cameras.as_deref();

@@ -16,7 +16,7 @@ use thiserror::Error;
 
 /// Version of every postcard payload defined here (2: part counts carry the occluded
 /// boundary; 3: score requests carry shared parts once).
-pub const WIRE_VERSION: u16 = 3;
+pub const WIRE_VERSION: u16 = 4;
 /// Largest frame side accepted from the wire, pixels.
 pub const MAX_FRAME_SIDE: u32 = 8192;
 

@@ -87,6 +87,10 @@ pub struct ScoreRequest {
     pub parts_per_particle: u16,
     /// `particles * parts_per_particle` ellipsoids, particle by particle.
     pub ellipsoids: Vec<WireEllipsoid>,
+    /// Bit `k` set: own part `k` of every particle is counted for its coverage only
+    /// (`projected`, `inside`, `inside_feature`; the boundary counts are zero and cost nothing).
+    /// For parts whose outline nobody reads: the hull probe's cells, the space above the head.
+    pub cover_only: u16,
 }
 
 impl ScoreRequest {
@@ -98,7 +102,22 @@ impl ScoreRequest {
         parts_per_particle: u16,
         ellipsoids: Vec<WireEllipsoid>,
     ) -> Self {
-        Self { version: WIRE_VERSION, request_id, frame, mode, shared: Vec::new(), parts_per_particle, ellipsoids }
+        Self {
+            version: WIRE_VERSION,
+            request_id,
+            frame,
+            mode,
+            shared: Vec::new(),
+            parts_per_particle,
+            ellipsoids,
+            cover_only: 0,
+        }
+    }
+
+    /// With the own parts of `cover_only`'s bits counted for their coverage only.
+    pub fn with_cover_only(mut self, cover_only: u16) -> Self {
+        self.cover_only = cover_only;
+        self
     }
 
     /// With `shared` ellipsoids leading every particle (whole-body mode).
@@ -130,6 +149,9 @@ impl ScoreRequest {
         }
         if r.shared.len() + ppp > 16 {
             return size(format!("{} shared and {ppp} own parts: a particle has at most 16", r.shared.len()));
+        }
+        if ppp < 16 && r.cover_only >> ppp != 0 {
+            return size(format!("cover_only {:#06x} names parts past a particle's {ppp}", r.cover_only));
         }
         if !r.shared.is_empty() && r.mode == ScoreMode::Parts {
             return size(format!("{} shared parts in parts mode (they only count in whole-body mode)", r.shared.len()));
@@ -281,6 +303,11 @@ mod tests {
         assert!(matches!(ScoreRequest::decode(&many.encode()), Err(WireError::Size { .. })));
         let parts = ScoreRequest::new(9, FrameSelector::Latest, ScoreMode::Parts, 2, vec![w; 6]).with_shared(vec![w]);
         assert!(matches!(ScoreRequest::decode(&parts.encode()), Err(WireError::Size { .. })));
+        let cover = ScoreRequest::new(9, FrameSelector::Latest, ScoreMode::Parts, 2, vec![w; 6]).with_cover_only(0b10);
+        assert_eq!(ScoreRequest::decode(&cover.encode()).unwrap(), cover);
+        let past = ScoreRequest::new(9, FrameSelector::Latest, ScoreMode::Parts, 2, vec![w; 6]).with_cover_only(0b100);
+        let err = ScoreRequest::decode(&past.encode()).unwrap_err();
+        assert!(err.to_string().contains("cover_only 0x0004 names parts past a particle's 2"), "{err}");
         let rep = ScoreReply::new(9, "left", Err(ScoreError::TooManyParticles { got: 9, limit: 2 }));
         assert_eq!(ScoreReply::decode(&rep.encode()).unwrap(), rep);
         let bad = WireEllipsoid { semi_axes_mm: [0.0, 1.0, 1.0], ..w };
