@@ -45,6 +45,17 @@ fn random_part(rng: &mut Rng) -> Ellipsoid {
     }
 }
 
+/// `n` overlapping parts around one place, as a body.
+fn body(rng: &mut Rng, n: usize) -> Vec<Ellipsoid> {
+    let centre = DVec3::new(rng.range(-200.0, 200.0), rng.range(1100.0, 1500.0), rng.range(800.0, 1200.0));
+    (0..n)
+        .map(|_| Ellipsoid {
+            centre_mm: centre + DVec3::new(rng.normal(), rng.normal(), rng.normal()) * 150.0,
+            ..random_part(rng)
+        })
+        .collect()
+}
+
 #[test]
 fn fast_parts_scores_equal_the_per_pixel_reference() {
     let mut rng = Rng::new(99);
@@ -77,14 +88,7 @@ fn fast_whole_body_scores_with_occlusion_equal_the_reference() {
         maps.build(&feature_image(&mut rng, w, h), w);
         let mut scorer = Scorer::new(&view);
         for _ in 0..10 {
-            // Six overlapping parts around one place, as a body.
-            let centre = DVec3::new(rng.range(-200.0, 200.0), rng.range(1100.0, 1500.0), rng.range(800.0, 1200.0));
-            let parts: Vec<Ellipsoid> = (0..6)
-                .map(|_| Ellipsoid {
-                    centre_mm: centre + DVec3::new(rng.normal(), rng.normal(), rng.normal()) * 150.0,
-                    ..random_part(&mut rng)
-                })
-                .collect();
+            let parts = body(&mut rng, 6);
             let mut fast = [PartCounts::default(); 6];
             let mut slow = [PartCounts::default(); 6];
             let fast_body = scorer.score_particle(&maps, &parts, true, &mut fast);
@@ -311,13 +315,7 @@ fn coverage_only_parts_count_the_references_inside_and_no_boundary() {
         maps.build(&feature_image(&mut rng, w, h), w);
         let mut scorer = Scorer::new(&view);
         for round in 0..40 {
-            let centre = DVec3::new(rng.range(-200.0, 200.0), rng.range(1100.0, 1500.0), rng.range(800.0, 1200.0));
-            let parts: Vec<Ellipsoid> = (0..4)
-                .map(|_| Ellipsoid {
-                    centre_mm: centre + DVec3::new(rng.normal(), rng.normal(), rng.normal()) * 150.0,
-                    ..random_part(&mut rng)
-                })
-                .collect();
+            let parts = body(&mut rng, 4);
             let (occlusion, context) = (round % 2 == 1, if round % 4 == 3 { 2 } else { 0 });
             let mask = 1 + rng.below(3) as u16; // own part 0, 1 or both
             let mut full = [PartCounts::default(); 4];
