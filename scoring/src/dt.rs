@@ -1,7 +1,8 @@
 //! Exact squared Euclidean distance transform (Felzenszwalb and Huttenlocher, 2012): per
 //! column, then per row, the lower envelope of parabolas. O(pixels); the caller owns all buffers.
 //! [`squared_distance`] is the unbounded reference; [`capped_squared_distance`], what the
-//! scoring maps use, is exact up to a cap and does its column pass as two scans over rows.
+//! scoring maps use, is exact up to a cap and does its column pass as two scans over rows, and
+//! for caps up to 32 px its row pass as a window over the columns within the cap.
 
 /// Stands for "no feature pixel in this line yet".
 pub const FAR: u32 = u32::MAX / 4;
@@ -13,6 +14,8 @@ pub struct DtScratch {
     d: Vec<u32>,
     v: Vec<usize>,
     z: Vec<f64>,
+    near: Vec<i16>,
+    window: Vec<i16>,
 }
 
 /// The 1D transform of `f` into `d`: `d[p] = min_q (p - q)^2 + f[q]`.
@@ -113,6 +116,15 @@ pub fn capped_squared_distance(feature: &[u8], width: usize, cap_px: u16, out: &
             *o = (*o).min(b + 1);
         }
     }
+    if cap_px <= WINDOW_CAP {
+        // Every column within the cap, in 16-bit lanes (eight to an SSE2 instruction).
+        scratch.near.resize(width, 0);
+        scratch.window.resize(width, 0);
+        for row in out.chunks_exact_mut(width) {
+            row_window(row, far, usize::from(cap_px), &mut scratch.near, &mut scratch.window);
+        }
+        return;
+    }
     scratch.f.resize(width, 0);
     scratch.v.resize(width, 0);
     scratch.z.resize(width + 1, 0.0);
@@ -121,6 +133,46 @@ pub fn capped_squared_distance(feature: &[u8], width: usize, cap_px: u16, out: &
             *f = if g < far { g * g } else { FAR };
         }
         transform_1d(&scratch.f, row, &mut scratch.v, &mut scratch.z);
+    }
+}
+
+/// The widest cap whose row pass is [`row_window`]: twice its square stays below
+/// [`WINDOW_FAR`], and the window's passes stay fewer than the envelope's work.
+const WINDOW_CAP: u16 = 32;
+
+/// "No feature pixel within the cap" in [`row_window`]'s 16-bit lanes.
+const WINDOW_FAR: i16 = i16::MAX / 2;
+
+/// The row pass of [`capped_squared_distance`] for a small cap: `row` holds each pixel's
+/// vertical distance (capped at `far = cap + 1`), and becomes `min over |k| <= cap` of
+/// `k^2 + vertical(p + k)^2`, which is the squared distance wherever that is at most `cap^2`
+/// (a feature pixel farther along the row is farther than the cap) and above it elsewhere.
+/// Rows with nothing within the cap are left at [`FAR`] without the window.
+fn row_window(row: &mut [u32], far: u32, cap: usize, near: &mut [i16], window: &mut [i16]) {
+    let width = row.len();
+    let mut any = false;
+    for (n, &g) in near.iter_mut().zip(row.iter()) {
+        // g < far <= 33, so g^2 fits.
+        *n = if g < far { (g * g) as i16 } else { WINDOW_FAR };
+        any |= g < far;
+    }
+    if !any {
+        row.fill(FAR);
+        return;
+    }
+    window.copy_from_slice(near);
+    for k in 1..=cap.min(width - 1) {
+        let k2 = (k * k) as i16;
+        for (w, &n) in window[k..].iter_mut().zip(&near[..width - k]) {
+            *w = (*w).min(n + k2);
+        }
+        for (w, &n) in window[..width - k].iter_mut().zip(&near[k..]) {
+            *w = (*w).min(n + k2);
+        }
+    }
+    let limit = (cap * cap) as i16;
+    for (d, &w) in row.iter_mut().zip(window.iter()) {
+        *d = if w <= limit { w as u32 } else { FAR };
     }
 }
 
@@ -170,6 +222,9 @@ mod tests {
             (1, 9, 0.2, 3),
             (9, 1, 0.2, 3),
             (640, 48, 0.002, 16),
+            // Past the window's cap: the envelope's row pass.
+            (120, 90, 0.0005, 40),
+            (7, 5, 0.1, 32),
         ] {
             let feature: Vec<u8> = (0..w * h).map(|_| u8::from(rng.uniform() < density)).collect();
             let (mut exact, mut capped) = (vec![0; w * h], vec![0; w * h]);
