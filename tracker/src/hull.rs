@@ -3,9 +3,9 @@
 //! proposals").
 //!
 //! Every frame, a grid of small spheres around the torso (within an arm's reach of a shoulder)
-//! is scored in one parts-mode round. A cell is occupied when at least two cameras see it and
-//! each of them finds it mostly inside its feature region: the intersection of the cameras'
-//! silhouettes, so a person's limbs are in it wherever they are. Occupied cells away from the
+//! is scored in one parts-mode round, for its coverage only. A cell is occupied when at least
+//! two cameras see it and each of them finds it mostly inside its feature region: the
+//! intersection of the cameras' silhouettes, so a person's limbs are in it wherever they are. Occupied cells away from the
 //! head, the shoulders, the trunk below them and both arms' estimates are a part the model does
 //! not cover, usually a lost arm; of those within an arm's reach and nearer its shoulder than the
 //! other, the ones that stick out farthest from the torso's axis are where that arm's hand would
