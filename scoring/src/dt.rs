@@ -136,8 +136,9 @@ pub fn capped_squared_distance(feature: &[u8], width: usize, cap_px: u16, out: &
     }
 }
 
-/// The widest cap whose row pass is [`row_window`]: twice its square stays below
-/// [`WINDOW_FAR`], and the window's passes stay fewer than the envelope's work.
+/// The widest cap whose row pass is [`row_window`]: twice its square stays well below
+/// [`WINDOW_FAR`], so the 16-bit lanes are exact. Only the shipped cap (6 px) was timed; the
+/// window's `2 * cap` passes a row grow with the cap, the envelope's work does not.
 const WINDOW_CAP: u16 = 32;
 
 /// "No feature pixel within the cap" in [`row_window`]'s 16-bit lanes.

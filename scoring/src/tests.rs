@@ -45,6 +45,14 @@ fn random_part(rng: &mut Rng) -> Ellipsoid {
     }
 }
 
+/// Scoring maps of a [`feature_image`] the size of `view`'s frame.
+fn textured_maps(view: &PinholeCamera, rng: &mut Rng) -> FeatureMaps {
+    let (w, h) = (view.width_px as usize, view.height_px as usize);
+    let mut maps = FeatureMaps::new(12, 2.0);
+    maps.build(&feature_image(rng, w, h), w);
+    maps
+}
+
 /// `n` overlapping parts around one place, as a body.
 fn body(rng: &mut Rng, n: usize) -> Vec<Ellipsoid> {
     let centre = DVec3::new(rng.range(-200.0, 200.0), rng.range(1100.0, 1500.0), rng.range(800.0, 1200.0));
@@ -61,9 +69,7 @@ fn fast_parts_scores_equal_the_per_pixel_reference() {
     let mut rng = Rng::new(99);
     let mut checked = 0;
     for view in views() {
-        let (w, h) = (view.width_px as usize, view.height_px as usize);
-        let mut maps = FeatureMaps::new(12, 2.0);
-        maps.build(&feature_image(&mut rng, w, h), w);
+        let maps = textured_maps(&view, &mut rng);
         let mut scorer = Scorer::new(&view);
         for _ in 0..60 {
             let parts = [random_part(&mut rng), random_part(&mut rng)];
@@ -83,9 +89,7 @@ fn fast_whole_body_scores_with_occlusion_equal_the_reference() {
     let mut rng = Rng::new(5);
     let mut occluded = 0;
     for view in views() {
-        let (w, h) = (view.width_px as usize, view.height_px as usize);
-        let mut maps = FeatureMaps::new(12, 2.0);
-        maps.build(&feature_image(&mut rng, w, h), w);
+        let maps = textured_maps(&view, &mut rng);
         let mut scorer = Scorer::new(&view);
         for _ in 0..10 {
             let parts = body(&mut rng, 6);
@@ -229,9 +233,7 @@ fn many_overlapping_parts_take_the_general_path_and_agree() {
     // particles sharing 9): the scorer falls back to its general vectors, with the same counts.
     let mut rng = Rng::new(21);
     for view in views() {
-        let (w, h) = (view.width_px as usize, view.height_px as usize);
-        let mut maps = FeatureMaps::new(12, 2.0);
-        maps.build(&feature_image(&mut rng, w, h), w);
+        let maps = textured_maps(&view, &mut rng);
         let mut scorer = Scorer::new(&view);
         let centre = DVec3::new(0.0, 1300.0, 1000.0);
         let around = |rng: &mut Rng, spread: f64| Ellipsoid {
@@ -310,9 +312,7 @@ fn coverage_only_parts_count_the_references_inside_and_no_boundary() {
     let mut rng = Rng::new(17);
     let mut covered = 0;
     for view in views() {
-        let (w, h) = (view.width_px as usize, view.height_px as usize);
-        let mut maps = FeatureMaps::new(12, 2.0);
-        maps.build(&feature_image(&mut rng, w, h), w);
+        let maps = textured_maps(&view, &mut rng);
         let mut scorer = Scorer::new(&view);
         for round in 0..40 {
             let parts = body(&mut rng, 4);
@@ -325,6 +325,11 @@ fn coverage_only_parts_count_the_references_inside_and_no_boundary() {
             let mut slow = [PartCounts::default(); 4];
             reference::score_particle(&scorer, &maps, &parts, occlusion, &mut slow);
             assert_eq!(body, full_body, "{}: the union", view.name);
+            // The same particle again: its leading parts' counts are kept from the call before
+            // (with occlusion), and their marks still apply.
+            let mut again = [PartCounts::default(); 4];
+            scorer.score_particle_in_context(&maps, &parts, context, occlusion, mask, &mut again);
+            assert_eq!(again[context..], cover[context..], "{}: scored again", view.name);
             for k in 0..4 - context {
                 let (c, f, r) = (cover[context + k], full[context + k], slow[context + k]);
                 if mask & (1 << k) == 0 {
