@@ -82,13 +82,30 @@ impl Proc {
 
     /// Waits for a stderr line containing `needle`.
     pub fn wait_stderr(&self, needle: &str, timeout: Duration) -> String {
+        self.try_wait_stderr(needle, timeout).unwrap_or_else(|why| panic!("{why}"))
+    }
+
+    /// Waits for a stderr line containing `needle`; else says why not: the time ran out, or
+    /// the process closed its stderr (exited) first, with its last lines.
+    pub fn try_wait_stderr(&self, needle: &str, timeout: Duration) -> Result<String, String> {
         let deadline = Instant::now() + timeout;
+        let mut seen: Vec<String> = Vec::new();
         loop {
             let left = deadline.saturating_duration_since(Instant::now());
             match self.stderr.recv_timeout(left) {
-                Ok(line) if line.contains(needle) => return line,
-                Ok(_) => {}
-                Err(_) => panic!("{}: no stderr line with {needle:?} within {timeout:?}", self.name),
+                Ok(line) if line.contains(needle) => return Ok(line),
+                Ok(line) => seen.push(line),
+                Err(e) => {
+                    let why = match e {
+                        mpsc::RecvTimeoutError::Timeout => format!("within {timeout:?}"),
+                        mpsc::RecvTimeoutError::Disconnected => "before it closed its stderr".to_owned(),
+                    };
+                    let last = seen[seen.len().saturating_sub(5)..].join("\n  ");
+                    return Err(format!(
+                        "{}: no stderr line with {needle:?} {why}; its last lines:\n  {last}",
+                        self.name
+                    ));
+                }
             }
         }
     }
@@ -118,7 +135,15 @@ pub fn exit_within(child: &mut Child, timeout: Duration) -> Option<std::process:
 
 /// A free TCP port on 127.0.0.1 (bound and released; the caller binds it next).
 pub fn free_port() -> u16 {
-    std::net::TcpListener::bind("127.0.0.1:0").expect("bind").local_addr().expect("addr").port()
+    let [port] = free_ports();
+    port
+}
+
+/// `N` different free loopback ports: all held until all are chosen, so none comes twice.
+pub fn free_ports<const N: usize>() -> [u16; N] {
+    let held: [std::net::TcpListener; N] =
+        std::array::from_fn(|_| std::net::TcpListener::bind("127.0.0.1:0").expect("bind"));
+    held.map(|l| l.local_addr().expect("addr").port())
 }
 
 /// A test session listening on `port` (peers and clients connect to it as to a router).
@@ -157,19 +182,33 @@ pub struct Router {
 }
 
 impl Router {
-    /// Starts `ww router` and waits until it listens.
+    /// Starts `ww router` and waits until it listens. Free ports can be taken by another test
+    /// between their choice and the router's bind, so a router that exits before it is ready
+    /// is started again on new ones.
     pub fn start() -> Self {
-        Self::start_on(free_port(), free_port(), free_port())
+        let mut why = String::new();
+        for _ in 0..3 {
+            let [port, rest_port, ws_port] = free_ports();
+            match Self::try_start_on(port, rest_port, ws_port) {
+                Ok(router) => return router,
+                Err(e) => why = e,
+            }
+        }
+        panic!("{why}")
     }
 
     /// Starts `ww router` on the given ports.
     pub fn start_on(port: u16, rest_port: u16, ws_port: u16) -> Self {
+        Self::try_start_on(port, rest_port, ws_port).unwrap_or_else(|why| panic!("{why}"))
+    }
+
+    fn try_start_on(port: u16, rest_port: u16, ws_port: u16) -> Result<Self, String> {
         let listen = format!("tcp/127.0.0.1:{port}");
         let rest = format!("127.0.0.1:{rest_port}");
         let ws = format!("127.0.0.1:{ws_port}");
         let proc = Proc::spawn("router", &["router", "--listen", &listen, "--rest", &rest, "--websocket", &ws]);
-        proc.wait_stderr("router: ready", Duration::from_secs(30));
-        Self { proc, port, rest_port, ws_port }
+        proc.try_wait_stderr("router: ready", Duration::from_secs(30))?;
+        Ok(Self { proc, port, rest_port, ws_port })
     }
 
     /// Its endpoint.
