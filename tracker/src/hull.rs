@@ -3,7 +3,8 @@
 //! proposals").
 //!
 //! Every frame, a grid of small spheres around the torso (within an arm's reach of a shoulder)
-//! is scored in one parts-mode round, for its coverage only. A cell is occupied when at least
+//! is scored for its coverage only, in parts mode. The grid is laid on the last frame's torso,
+//! so it goes out with the root's round; the cells are judged on this frame's estimate. A cell is occupied when at least
 //! two cameras see it and each of them finds it mostly inside its feature region: the
 //! intersection of the cameras' silhouettes, so a person's limbs are in it wherever they are. Occupied cells away from the
 //! head, the shoulders, the trunk below them and both arms' estimates are a part the model does
@@ -49,6 +50,8 @@ pub struct Hull {
     built_for: Option<BodyDims>,
     /// Cell centres in the upright torso frame, relative to the neck joint, mm.
     cells_in_torso_mm: Vec<DVec3>,
+    /// The same cells where the last [`Hull::push_cells`] put them, world mm.
+    cells_in_world_mm: Vec<DVec3>,
     /// Per cell of the last probe.
     occupied: Vec<bool>,
     /// Per side, where its hand may be (world mm), best first.
@@ -64,6 +67,7 @@ impl Hull {
             cell_mm: cell_mm.max(10.0),
             built_for: None,
             cells_in_torso_mm: Vec::new(),
+            cells_in_world_mm: Vec::new(),
             occupied: Vec::new(),
             targets: [Vec::new(), Vec::new()],
             candidates: Vec::new(),
@@ -99,17 +103,16 @@ impl Hull {
         }
     }
 
-    /// The probe's spheres for this torso, one part each, into `out` (cleared first).
+    /// The probe's spheres on `torso`, one part each, into `out` (cleared first). They stay
+    /// where they are put: [`Self::find_targets`] judges them on another torso too.
     pub fn push_cells(&mut self, torso: &TorsoFrame, dims: &BodyDims, out: &mut Vec<WireEllipsoid>) {
         self.layout(dims);
+        self.cells_in_world_mm.clear();
+        self.cells_in_world_mm.extend(self.cells_in_torso_mm.iter().map(|c| torso.neck_mm + torso.rotation * *c));
         out.clear();
         let r = 0.5 * self.cell_mm;
-        out.extend(self.cells_in_torso_mm.iter().map(|c| {
-            let e = Ellipsoid {
-                centre_mm: torso.neck_mm + torso.rotation * *c,
-                semi_axes_mm: DVec3::splat(r),
-                rotation: glam::DQuat::IDENTITY,
-            };
+        out.extend(self.cells_in_world_mm.iter().map(|&centre_mm| {
+            let e = Ellipsoid { centre_mm, semi_axes_mm: DVec3::splat(r), rotation: glam::DQuat::IDENTITY };
             WireEllipsoid::from(&e)
         }));
     }
@@ -117,7 +120,7 @@ impl Hull {
     /// Reads the probe round's counts (one part per cell): which cells are occupied. A reply of
     /// another shape is left out; with no usable reply nothing is occupied.
     pub fn read(&mut self, round: &Round) {
-        let n = self.cells_in_torso_mm.len();
+        let n = self.cells_in_world_mm.len();
         let usable = move |s: &&ww_model::wire::Scores| s.parts_per_particle == 1 && s.parts.len() == n;
         let replies = || round.replies.iter().map(|r| &r.scores).filter(usable);
         let needed = VIEWS_NEEDED.min(replies().count()).max(1);
@@ -138,7 +141,8 @@ impl Hull {
         }));
     }
 
-    /// Finds, per side, the occupied cells the estimate (`joints`, on `torso`) does not explain
+    /// Finds, per side, the occupied cells (where they were probed) the estimate (`joints`, on
+    /// `torso`) does not explain
     /// that lie within that arm's reach (and a little beyond) and nearer its shoulder than the
     /// other, and keeps those that stick out farthest from the torso's axis as the side's
     /// targets: a hand is a limb's end, and the trunk's unmodelled parts (the hips, which turn
@@ -170,8 +174,8 @@ impl Hull {
             let shoulder = joints.arm(side).0;
             let other = joints.arm(side.other()).0;
             self.candidates.clear();
-            for (k, (c, _)) in self.cells_in_torso_mm.iter().zip(&self.occupied).enumerate().filter(|(_, (_, o))| **o) {
-                let p = torso.neck_mm + torso.rotation * *c;
+            let occupied = self.cells_in_world_mm.iter().zip(&self.occupied).enumerate().filter(|(_, (_, o))| **o);
+            for (k, (&p, _)) in occupied {
                 let d = p.distance(shoulder);
                 // A place nearer the other shoulder is the other arm's: with both arms free to
                 // take any unexplained place, a lost arm's region drew the other arm off its own.
@@ -298,6 +302,19 @@ mod tests {
         hull.read(&round);
         hull.find_targets(&torso, &dims, &joints);
         assert!(near_fist(hull.targets(Side::Right)));
+        // Cells laid on the last frame's torso are judged where they were probed: with the
+        // person turned and moved since, the fist is still the right arm's target, and the
+        // trunk, now where this frame's torso says, is still explained.
+        let turned = TorsoFrame::new(&dims, pose.head_mm + DVec3::new(150.0, 0.0, -100.0), 0.3, 0.0);
+        hull.push_cells(&turned, &dims, &mut cells);
+        let seen = |name| camera(name, &cells, &solids, true);
+        let moved = Round { replies: vec![seen("a"), seen("b"), seen("c")], missing: Vec::new() };
+        hull.read(&moved);
+        hull.find_targets(&torso, &dims, &joints);
+        assert!(near_fist(hull.targets(Side::Right)), "{:?}, fist at {fist}", hull.targets(Side::Right));
+        assert!(hull.targets(Side::Left).is_empty(), "left: {:?}", hull.targets(Side::Left));
+        hull.push_cells(&torso, &dims, &mut cells);
+
         // A reply of another shape is left out; with one camera left, it alone decides.
         round.replies[0].scores.parts.pop();
         round.replies[2].scores.parts_per_particle = 2;

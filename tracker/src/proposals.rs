@@ -13,7 +13,7 @@ use ww_model::wire::WireEllipsoid;
 use crate::filter::Filter;
 use crate::hull::Hull;
 use crate::reach::{reach, toward_target};
-use crate::round::{Particles, Round, Transport};
+use crate::round::{Particles, Round};
 use crate::spaces::{ShoulderSpace, SwingSpace};
 
 /// The hull probe and the proposals' own random numbers (the filters' streams stay as they are
@@ -36,25 +36,25 @@ impl Proposals {
         Self { hull: Hull::new(cell_mm), share, rng: Rng::derive(seed, 0x4841_4e44), ellipsoids: Vec::new() }
     }
 
-    /// Probes the hull for frame `frame` around `torso` (one round, returned for the log), finds
-    /// the places the estimate `joints` leaves unexplained, and redraws that many of each arm's
-    /// explorers (after the transition) reaching for them, the targets taken in turn. A side
-    /// without targets keeps its explorers.
-    #[allow(clippy::too_many_arguments)]
+    /// The hull probe's round on `torso` (the last frame's: it goes out with the root's round),
+    /// its cells read for their coverage only.
+    pub fn probe(&mut self, torso: &TorsoFrame, dims: &BodyDims) -> Particles<'_> {
+        self.hull.push_cells(torso, dims, &mut self.ellipsoids);
+        Particles::parts(1, &self.ellipsoids).cover_only(1)
+    }
+
+    /// Reads the probe's `round`, finds the places the estimate `joints` (on this frame's
+    /// `torso`) leaves unexplained, and redraws that many of each arm's explorers (after the
+    /// transition) reaching for them, the targets taken in turn. A side without targets keeps
+    /// its explorers.
     pub fn propose(
         &mut self,
-        frame: u64,
-        transport: &mut dyn Transport,
-        torso: &TorsoFrame,
-        dims: &BodyDims,
-        joints: &Joints,
+        round: &Round,
+        (torso, dims, joints): (&TorsoFrame, &BodyDims, &Joints),
         arms: [ArmFilters<'_>; 2],
         t: &TransitionConfig,
-    ) -> Round {
-        self.hull.push_cells(torso, dims, &mut self.ellipsoids);
-        // A cell is read for its coverage only.
-        let round = transport.round(frame, Particles::parts(1, &self.ellipsoids).cover_only(1));
-        self.hull.read(&round);
+    ) {
+        self.hull.read(round);
         self.hull.find_targets(torso, dims, joints);
         let jitter = 0.5 * self.hull.cell_mm();
         for (side, (shoulders, elbows)) in Side::BOTH.into_iter().zip(arms) {
@@ -77,7 +77,6 @@ impl Proposals {
                 elbows.set_particle(i, elbow);
             }
         }
-        round
     }
 }
 

@@ -68,4 +68,49 @@ pub trait Transport {
     /// Scores `particles` against frame `frame` in every camera that answers before the
     /// round's deadline.
     fn round(&mut self, frame: u64, particles: Particles<'_>) -> Round;
+
+    /// Sends a round and returns before its answers where the transport can, so rounds started
+    /// together are in flight together (Zenoh: a camera scores the second while the tracker
+    /// reads the first). By default it runs the round at once. The answers are the same either
+    /// way; cameras answer rounds in the order they were started.
+    fn start(&mut self, frame: u64, particles: Particles<'_>) -> Pending {
+        Pending::done(self.round(frame, particles))
+    }
+}
+
+/// A round started and not yet read: [`Pending::wait`] gives its answers.
+pub struct Pending(PendingRound);
+
+enum PendingRound {
+    Done(Round),
+    InFlight(Box<dyn FnOnce() -> Round>),
+}
+
+impl Pending {
+    /// A round already answered.
+    pub fn done(round: Round) -> Self {
+        Self(PendingRound::Done(round))
+    }
+
+    /// A round whose answers `collect` waits for.
+    pub fn in_flight(collect: impl FnOnce() -> Round + 'static) -> Self {
+        Self(PendingRound::InFlight(Box::new(collect)))
+    }
+
+    /// Its answers (waiting for them, up to the round's deadline).
+    pub fn wait(self) -> Round {
+        match self.0 {
+            PendingRound::Done(round) => round,
+            PendingRound::InFlight(collect) => collect(),
+        }
+    }
+}
+
+impl std::fmt::Debug for Pending {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match &self.0 {
+            PendingRound::Done(round) => f.debug_tuple("Pending::Done").field(round).finish(),
+            PendingRound::InFlight(_) => f.write_str("Pending::InFlight"),
+        }
+    }
 }

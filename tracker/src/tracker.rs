@@ -291,6 +291,15 @@ impl Tracker {
         // place the root locked on is left once the swarm finds a better one, and a far-off
         // explorer that scores well once does not move the whole body. Heads seen by fewer
         // than two cameras score nothing.
+        // The hull probe goes out with the root's round, on the last frame's torso. With
+        // `probe_below` under 1 the hull is probed only when the last frame left an arm in doubt
+        // (not tracking, or scoring below it): faster, and less accurate.
+        let arms = self.shoulders.iter().map(|f| (f.regime, f.best_score));
+        let mut arms = arms.chain(self.elbows.iter().map(|f| (f.regime, f.best_score)));
+        let below = cfg.proposals.probe_below;
+        let doubtful = below >= 1.0 || arms.any(|(regime, best)| regime != Regime::Tracking || best < below);
+        let last = self.root.estimate;
+        let last_torso = TorsoFrame::leaning(&dims, last.head_mm, last.yaw_rad, last.lean_rad, last.side_lean_rad);
         let root_t = TransitionConfig { explore_share: t.root_explore_share, ..*t };
         self.root.propagate(&(glam::DVec3::ZERO, 0.0, [0.0; 2]), &root_t);
         self.ellipsoids.clear();
@@ -306,7 +315,12 @@ impl Tracker {
         let ppp = root_parts(cfg.root_chest);
         // The space above the head is read for its coverage only.
         let particles = Particles::parts(ppp as u16, &self.ellipsoids).cover_only(1 << ROOT_ABOVE);
-        let round = transport.round(frame, particles);
+        let root_round = transport.start(frame, particles);
+        let probe_round = match &mut self.proposals {
+            Some(proposals) if doubtful => Some(transport.start(frame, proposals.probe(&last_torso, &dims))),
+            _ => None,
+        };
+        let round = root_round.wait();
         self.log.note(&round);
         let (pooled, above) = (&mut self.pooled, &mut self.above);
         let side = self.side_cameras.as_deref();
@@ -348,20 +362,17 @@ impl Tracker {
                 arm_segments(&torso, &dims, side, &self.shoulders[i].estimate, self.elbows[i].estimate);
             arm_capsules(&upper, &lower, &dims)
         });
-        // The estimate before this frame's arm rounds, on this frame's root. With
-        // `probe_below` under 1 the hull is probed only when the last frame left an arm in
-        // doubt (not tracking, or scoring below it): faster, and less accurate.
-        let arms = self.shoulders.iter().map(|f| (f.regime, f.best_score));
-        let mut arms = arms.chain(self.elbows.iter().map(|f| (f.regime, f.best_score)));
-        let below = cfg.proposals.probe_below;
-        let doubtful = below >= 1.0 || arms.any(|(regime, best)| regime != Regime::Tracking || best < below);
-        let probe = self.proposals.is_some() && doubtful;
-        let joints = probe.then(|| forward(&dims, &self.pose(&root)).joints);
-        if let (Some(proposals), Some(joints)) = (&mut self.proposals, joints) {
-            let [ls, rs] = &mut self.shoulders;
-            let [le, re] = &mut self.elbows;
-            let round = proposals.propose(frame, transport, &torso, &dims, &joints, [(ls, le), (rs, re)], t);
+        // The probe's places are judged on the estimate before this frame's arm rounds, on
+        // this frame's root.
+        if let Some(pending) = probe_round {
+            let round = pending.wait();
             self.log.note(&round);
+            let joints = forward(&dims, &self.pose(&root)).joints;
+            if let Some(proposals) = &mut self.proposals {
+                let [ls, rs] = &mut self.shoulders;
+                let [le, re] = &mut self.elbows;
+                proposals.propose(&round, (&torso, &dims, &joints), [(ls, le), (rs, re)], t);
+            }
         }
         push_hypotheses(&mut self.ellipsoids, &mut self.capsules, &torso, &dims, &self.shoulders, &self.elbows);
         let shared = torso_parts(&torso, &dims);
