@@ -286,11 +286,6 @@ impl Tracker {
         let t = &cfg.transition;
         let lik = &cfg.likelihood;
 
-        // Root phase: head, shoulders and chest ellipsoids of every root particle. The root's explorers
-        // (none by default) are a swarm searching beside the track (`explorer_swarm`): a wrong
-        // place the root locked on is left once the swarm finds a better one, and a far-off
-        // explorer that scores well once does not move the whole body. Heads seen by fewer
-        // than two cameras score nothing.
         // The hull probe goes out with the root's round, on the last frame's torso. With
         // `probe_below` under 1 the hull is probed only when the last frame left an arm in doubt
         // (not tracking, or scoring below it): faster, and less accurate.
@@ -300,6 +295,12 @@ impl Tracker {
         let doubtful = below >= 1.0 || arms.any(|(regime, best)| regime != Regime::Tracking || best < below);
         let last = self.root.estimate;
         let last_torso = TorsoFrame::leaning(&dims, last.head_mm, last.yaw_rad, last.lean_rad, last.side_lean_rad);
+
+        // Root phase: head, shoulders and chest ellipsoids of every root particle. The root's explorers
+        // (none by default) are a swarm searching beside the track (`explorer_swarm`): a wrong
+        // place the root locked on is left once the swarm finds a better one, and a far-off
+        // explorer that scores well once does not move the whole body. Heads seen by fewer
+        // than two cameras score nothing.
         let root_t = TransitionConfig { explore_share: t.root_explore_share, ..*t };
         self.root.propagate(&(glam::DVec3::ZERO, 0.0, [0.0; 2]), &root_t);
         self.ellipsoids.clear();
