@@ -100,22 +100,23 @@ fn agent_processes_frames_publishes_features_and_scores_particles() {
     let preview = session.declare_subscriber("ww/cam/left/preview").wait().unwrap();
     let mut frames = Frames::new("left");
     // Publish until the agent has processed frame 88 (its subscription may take a moment); the
-    // arms rise fastest around frame 90.
-    let mut k = 84;
+    // arms rise fastest around frame 90. `k` is then the frame the status says it holds, not the
+    // last one published (that may still be in the plugin).
+    let mut published = 84;
     let deadline = Instant::now() + TIMEOUT;
-    loop {
-        session.put("ww/cam/left/raw", frames.raw(k).encode()).wait().unwrap();
+    let k = loop {
+        session.put("ww/cam/left/raw", frames.raw(published).encode()).wait().unwrap();
         if let Ok(Some(s)) = status.recv_timeout(Duration::from_millis(500)) {
             let v: serde_json::Value = serde_json::from_slice(&s.payload().to_bytes()).unwrap();
-            if v["frame"].as_u64().is_some_and(|f| f >= 88) {
+            if let Some(held) = v["frame"].as_u64().filter(|&f| f >= 88) {
                 assert_eq!(v["plugin"]["name"], "motion-edge");
                 assert_eq!(v["camera"], "left");
-                break;
+                break held;
             }
         }
         assert!(Instant::now() < deadline, "the agent did not process frames");
-        k += 1;
-    }
+        published += 1;
+    };
     let f = FeatureFrame::decode(&feature.recv_timeout(TIMEOUT).unwrap().unwrap().payload().to_bytes()).unwrap();
     // Features come at the booth's working size (the undistorted view), not the camera's.
     let view = booth().file.undistorted;
