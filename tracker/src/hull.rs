@@ -4,13 +4,14 @@
 //!
 //! Every frame, a grid of small spheres around the torso (within an arm's reach of a shoulder)
 //! is scored for its coverage only, in parts mode. The grid is laid on the last frame's torso,
-//! so it goes out with the root's round; the cells are judged on this frame's estimate. A cell is occupied when at least
-//! two cameras see it and each of them finds it mostly inside its feature region: the
-//! intersection of the cameras' silhouettes, so a person's limbs are in it wherever they are. Occupied cells away from the
-//! head, the shoulders, the trunk below them and both arms' estimates are a part the model does
-//! not cover, usually a lost arm; of those within an arm's reach and nearer its shoulder than the
-//! other, the ones that stick out farthest from the torso's axis are where that arm's hand would
-//! be. Region features only: edge features fill no hull.
+//! so it goes out with the root's round; the cells are judged on this frame's estimate. A cell
+//! is occupied when at least two cameras see it and each of them finds it mostly inside its
+//! feature region: the intersection of the cameras' silhouettes, so a person's limbs are in it
+//! wherever they are. Occupied cells away from the head, the shoulders, the trunk below them and
+//! both arms' estimates are a part the model does not cover, usually a lost arm; of those within
+//! an arm's reach and nearer its shoulder than the other, the ones that stick out farthest from
+//! the torso's axis are where that arm's hand would be. Region features only: edge features fill
+//! no hull.
 
 use glam::DVec3;
 use ww_model::body::{BodyDims, Joints, Side, TorsoFrame};
@@ -142,11 +143,10 @@ impl Hull {
     }
 
     /// Finds, per side, the occupied cells (where they were probed) the estimate (`joints`, on
-    /// `torso`) does not explain
-    /// that lie within that arm's reach (and a little beyond) and nearer its shoulder than the
-    /// other, and keeps those that stick out farthest from the torso's axis as the side's
-    /// targets: a hand is a limb's end, and the trunk's unmodelled parts (the hips, which turn
-    /// apart from the shoulders) lie near the axis.
+    /// `torso`) does not explain that lie within that arm's reach (and a little beyond) and
+    /// nearer its shoulder than the other, and keeps those that stick out farthest from the
+    /// torso's axis as the side's targets: a hand is a limb's end, and the trunk's unmodelled
+    /// parts (the hips, which turn apart from the shoulders) lie near the axis.
     pub fn find_targets(&mut self, torso: &TorsoFrame, dims: &BodyDims, joints: &Joints) {
         let margin = 0.5 * self.cell_mm;
         let grow = |e: Ellipsoid| Ellipsoid { semi_axes_mm: e.semi_axes_mm + DVec3::splat(margin), ..e };
@@ -313,6 +313,7 @@ mod tests {
         hull.find_targets(&torso, &dims, &joints);
         assert!(near_fist(hull.targets(Side::Right)), "{:?}, fist at {fist}", hull.targets(Side::Right));
         assert!(hull.targets(Side::Left).is_empty(), "left: {:?}", hull.targets(Side::Left));
+        assert!(hull.targets(Side::Right).iter().all(|p| p.distance(fist) < 150.0), "{:?}", hull.targets(Side::Right));
         hull.push_cells(&torso, &dims, &mut cells);
 
         // A reply of another shape is left out; with one camera left, it alone decides.
