@@ -1,5 +1,6 @@
 //! The fast scorer's pieces and the per-pixel reference on typical parts (forearm, upper arm,
-//! head) over a textured feature map, side by side.
+//! head) over a textured feature map, side by side; and an elbow round's particles with and
+//! without the repeated upper arm counted once a run.
 
 use std::path::Path;
 
@@ -64,6 +65,72 @@ fn bench(c: &mut Criterion) {
         g.bench_function(format!("{name}_reference"), |b| {
             b.iter(|| reference::score_particle(&scorer, &maps, std::slice::from_ref(e), false, &mut out))
         });
+    }
+    g.finish();
+    elbow_round(c, &view, &maps);
+}
+
+/// An elbow round's particles: the head and shoulders shared, the upper arm the same for runs
+/// of five (resampled shoulders), the forearm new every time; scored with the repeated upper
+/// arm counted once a run, and anew for every particle, side by side.
+fn elbow_round(c: &mut Criterion, view: &ww_model::camera::PinholeCamera, maps: &FeatureMaps) {
+    let mut rng = Rng::new(7);
+    let head = Ellipsoid {
+        centre_mm: DVec3::new(0.0, 1640.0, 1000.0),
+        semi_axes_mm: DVec3::new(77.0, 110.0, 96.0),
+        rotation: DQuat::IDENTITY,
+    };
+    let shoulders = Ellipsoid {
+        centre_mm: DVec3::new(0.0, 1420.0, 1000.0),
+        semi_axes_mm: DVec3::new(190.0, 60.0, 90.0),
+        rotation: DQuat::IDENTITY,
+    };
+    let mut particles = Vec::new();
+    let mut upper = head;
+    for k in 0..200 {
+        if k % 5 == 0 {
+            upper = Ellipsoid {
+                centre_mm: DVec3::new(250.0, 1300.0, 1000.0)
+                    + DVec3::new(rng.normal(), rng.normal(), rng.normal()) * 30.0,
+                semi_axes_mm: DVec3::new(110.0, 48.0, 48.0),
+                rotation: DQuat::from_rotation_z(1.4 + 0.2 * rng.normal()),
+            };
+        }
+        let forearm = Ellipsoid {
+            centre_mm: DVec3::new(330.0, 1100.0, 950.0) + DVec3::new(rng.normal(), rng.normal(), rng.normal()) * 60.0,
+            semi_axes_mm: DVec3::new(150.0, 40.0, 40.0),
+            rotation: DQuat::from_rotation_z(1.2 + 0.5 * rng.normal()),
+        };
+        particles.push([head, shoulders, upper, forearm]);
+    }
+    let mut scorers = [Scorer::new(view), Scorer::new(view).with_layering(false)];
+    let mut out = [PartCounts::default(); 4];
+    let mut round = |scorer: &mut Scorer| {
+        for parts in &particles {
+            scorer.score_particle_in_context(maps, parts, 2, true, 0, &mut out);
+        }
+    };
+    // The two ways alternate round by round (this machine's speed drifts within seconds), and
+    // the ratio of their medians is printed.
+    let mut times = [Vec::new(), Vec::new()];
+    for _ in 0..400 {
+        for (scorer, t) in scorers.iter_mut().zip(&mut times) {
+            let start = std::time::Instant::now();
+            round(scorer);
+            t.push(start.elapsed().as_secs_f64() * 1e6);
+        }
+    }
+    let [layered, anew] = times.map(|mut t| {
+        t.sort_by(f64::total_cmp);
+        t[t.len() / 2]
+    });
+    println!(
+        "elbow_round_200: layered {layered:.1} us, anew {anew:.1} us (medians of 400 alternating rounds): {:.2}x",
+        anew / layered
+    );
+    let mut g = c.benchmark_group("elbow_round_200");
+    for (name, scorer) in ["layered", "anew"].into_iter().zip(&mut scorers) {
+        g.bench_function(name, |b| b.iter(|| round(scorer)));
     }
     g.finish();
 }

@@ -72,6 +72,7 @@ pub struct Scorer {
     runs: Vec<(i32, i32)>,
     scratch: Vec<(i32, i32)>,
     nearer: Vec<usize>,
+    layering: bool,
 }
 
 impl Scorer {
@@ -87,7 +88,20 @@ impl Scorer {
             runs: Vec::new(),
             scratch: Vec::new(),
             nearer: Vec::new(),
+            layering: true,
         }
+    }
+
+    /// Whether a repeated own part is counted once for its run of particles (on by default;
+    /// off, each particle counts it anew: the same counts, for tests and the benches).
+    pub fn with_layering(mut self, on: bool) -> Self {
+        self.layering = on;
+        self
+    }
+
+    /// Whether the last particle's repeated own part was counted with the shared parts.
+    pub fn layered(&self) -> bool {
+        self.shared.layered()
     }
 
     /// Camera-space depth of an ellipsoid's centre, mm (the occlusion order).
@@ -184,9 +198,15 @@ impl Scorer {
             }
         }
         // With occlusion, shared leading parts (an arm hypothesis's head and shoulders) are
-        // counted once per frame and corrected only where the other parts reach.
-        let shared =
-            if occlusion { self.shared.prepare(&self.parts, kept, maps, &mut self.runs, &mut self.scratch) } else { 0 };
+        // counted once per frame and corrected only where the other parts reach; an own part
+        // repeated from the last particle (an elbow round's upper arm) is counted with them,
+        // unless it is counted for its coverage only.
+        let layer = self.layering && cover_only == 0;
+        let shared = if occlusion {
+            self.shared.prepare(&self.parts, kept, layer, maps, &mut self.runs, &mut self.scratch)
+        } else {
+            0
+        };
         if shared > context {
             out[context..shared].copy_from_slice(&self.shared.counts()[context..]);
             for (k, counts) in out[context..shared].iter_mut().enumerate() {

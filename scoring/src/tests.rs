@@ -264,11 +264,12 @@ fn parts_repeated_behind_changing_ones_score_as_if_new() {
     // the forearm changes every time; the scorer keeps the repeated part's own counts and must
     // still correct them for each particle's nearer parts and for a new frame's maps.
     let mut rng = Rng::new(31);
-    let mut repeats = 0;
+    let (mut repeats, mut layered) = (0, 0);
     for view in views() {
         let (w, h) = (view.width_px as usize, view.height_px as usize);
         let mut maps = FeatureMaps::new(12, 2.0);
         let mut scorer = Scorer::new(&view);
+        let mut unlayered = Scorer::new(&view).with_layering(false);
         let centre = DVec3::new(0.0, 1300.0, 1000.0);
         let around = |rng: &mut Rng, spread: f64| Ellipsoid {
             centre_mm: centre + DVec3::new(rng.normal(), rng.normal(), rng.normal()) * spread,
@@ -291,9 +292,15 @@ fn parts_repeated_behind_changing_ones_score_as_if_new() {
                 let parts = [head, shoulders, upper, around(&mut rng, 150.0)];
                 let (mut fast, mut slow) = ([PartCounts::default(); 4], [PartCounts::default(); 4]);
                 let fast_body = scorer.score_particle_in_context(&maps, &parts, 2, true, 0, &mut fast);
+                layered += usize::from(scorer.layered());
                 let slow_body = reference::score_particle(&scorer, &maps, &parts, true, &mut slow);
                 assert_eq!(fast[2..], slow[2..], "{} frame {frame} particle {k}", view.name);
                 assert_eq!(fast_body, slow_body, "{} frame {frame} particle {k}", view.name);
+                // Each particle counted anew: the same counts.
+                let mut anew = [PartCounts::default(); 4];
+                let anew_body = unlayered.score_particle_in_context(&maps, &parts, 2, true, 0, &mut anew);
+                assert!(!unlayered.layered());
+                assert_eq!((anew[2..].to_vec(), anew_body), (fast[2..].to_vec(), fast_body));
                 // Without occlusion too (nothing nearer to correct for).
                 scorer.score_particle(&maps, &parts, false, &mut fast);
                 reference::score_particle(&scorer, &maps, &parts, false, &mut slow);
@@ -302,6 +309,9 @@ fn parts_repeated_behind_changing_ones_score_as_if_new() {
         }
     }
     assert!(repeats > 250, "{repeats} repeats");
+    // Most repeats are counted in the second layer; after the head changed, the first layer is
+    // rebuilt with the upper arm in it, until the upper arm changes.
+    assert!(layered > repeats / 3, "{layered} of {repeats} repeats layered");
 }
 
 #[test]
