@@ -208,7 +208,7 @@ impl Scorer {
             0
         };
         if shared > context {
-            out[context..shared].copy_from_slice(&self.shared.counts()[context..]);
+            out[context..shared].copy_from_slice(&self.shared.active().counts()[context..]);
             for (k, counts) in out[context..shared].iter_mut().enumerate() {
                 if covers_only(cover_only, k) {
                     *counts = PartCounts {
@@ -250,8 +250,9 @@ impl Scorer {
             return BodyCounts::default();
         }
         if shared > 0 {
-            self.shared.occlude(&self.parts, maps, context, out, &mut self.runs, &mut self.scratch);
-            return self.shared.union_with(&self.parts, maps, &mut self.runs);
+            let kept = self.shared.active();
+            kept.occlude(&self.parts, maps, context, out, &mut self.runs, &mut self.scratch);
+            return kept.union_with(&self.parts, maps, &mut self.runs);
         }
         self.union(maps)
     }

@@ -76,37 +76,15 @@ impl SharedParts {
         self.layered
     }
 
-    fn active(&self) -> &Cached {
+    /// The kept counts [`Self::prepare`] chose: the shared parts', or the second layer's.
+    pub(crate) fn active(&self) -> &Cached {
         if self.layered { &self.layer } else { &self.base }
-    }
-
-    /// The kept parts' counts, in part order.
-    pub(crate) fn counts(&self) -> &[PartCounts] {
-        &self.active().counts
-    }
-
-    /// See [`Cached::occlude`].
-    pub(crate) fn occlude(
-        &self,
-        parts: &[PartSpans],
-        maps: &FeatureMaps,
-        from: usize,
-        out: &mut [PartCounts],
-        runs: &mut Vec<(i32, i32)>,
-        scratch: &mut Vec<(i32, i32)>,
-    ) {
-        self.active().occlude(parts, maps, from, out, runs, scratch);
-    }
-
-    /// See [`Cached::union_with`].
-    pub(crate) fn union_with(&self, parts: &[PartSpans], maps: &FeatureMaps, runs: &mut Vec<(i32, i32)>) -> BodyCounts {
-        self.active().union_with(parts, maps, runs)
     }
 }
 
 /// Leading parts of the last particles and their counts against one build of the maps.
 #[derive(Debug, Default, Clone)]
-struct Cached {
+pub(crate) struct Cached {
     key: Vec<(Ellipsoid, i32)>,
     generation: u64,
     /// Each shared part's counts with only the shared parts as occluders.
@@ -132,11 +110,7 @@ impl Cached {
         scratch: &mut Vec<(i32, i32)>,
     ) -> usize {
         let k = self.key.len();
-        let same = k > 0
-            && k <= kept
-            && self.generation == maps.generation()
-            && self.key.iter().zip(parts).all(|(key, p)| p.source == Some(*key));
-        if same {
+        if k > 0 && k <= kept && self.holds(parts, k, maps) {
             return k;
         }
         self.key.clear();
@@ -168,23 +142,9 @@ impl Cached {
         self.counts.clear();
         self.boundaries.resize_with(shared.len(), Rows::default);
         self.boundary_rows.resize_with(shared.len(), Vec::new);
-        for (i, p) in shared.iter().enumerate() {
-            let mut counts = p.inside(maps);
-            let rows = p.rows();
-            let b = &mut self.boundaries[i];
-            let row_counts = &mut self.boundary_rows[i];
-            b.start(rows.start);
-            row_counts.clear();
-            for y in rows {
-                counts.boundary_occluded += occluded_runs(shared, i, y, shared.len(), w, runs, scratch);
-                let row = run_counts(maps, y, runs, w);
-                counts.boundary += row.boundary;
-                counts.boundary_matched += row.boundary_matched;
-                counts.boundary_dist_sum += row.boundary_dist_sum;
-                row_counts.push(row);
-                b.push_row(runs);
-            }
-            self.counts.push(counts);
+        for i in 0..shared.len() {
+            let rows = (&mut self.boundaries[i], &mut self.boundary_rows[i]);
+            self.counts.push(kept_counts(shared, i, maps, rows, runs, scratch));
         }
         let rows = live_rows(shared, h);
         self.union.start(rows.start);
@@ -240,29 +200,13 @@ impl Cached {
                 runs.extend_from_slice(cached);
                 subtract_from_all(runs, cover, scratch);
                 let after = run_counts(maps, y, runs, w);
-                counts.boundary -= before.boundary - after.boundary;
-                counts.boundary_occluded += before.boundary - after.boundary;
-                counts.boundary_matched -= before.boundary_matched - after.boundary_matched;
-                counts.boundary_dist_sum -= before.boundary_dist_sum - after.boundary_dist_sum;
+                occlude_row(counts, before, after);
                 row_counts.push(after);
                 b.push_row(runs);
             }
         }
-        let mut counts = new.inside(maps);
-        let (b, row_counts) = (&mut self.boundaries[k], &mut self.boundary_rows[k]);
-        let rows = new.rows();
-        b.start(rows.start);
-        row_counts.clear();
-        for y in rows {
-            counts.boundary_occluded += occluded_runs(parts, k, y, k + 1, w, runs, scratch);
-            let row = run_counts(maps, y, runs, w);
-            counts.boundary += row.boundary;
-            counts.boundary_matched += row.boundary_matched;
-            counts.boundary_dist_sum += row.boundary_dist_sum;
-            row_counts.push(row);
-            b.push_row(runs);
-        }
-        self.counts.push(counts);
+        let rows = (&mut self.boundaries[k], &mut self.boundary_rows[k]);
+        self.counts.push(kept_counts(&parts[..=k], k, maps, rows, runs, scratch));
         let rows = live_rows(&parts[..=k], h);
         self.union.start(rows.start);
         self.union_total = base.union_total;
@@ -279,9 +223,14 @@ impl Cached {
         }
     }
 
+    /// The kept parts' counts, in part order.
+    pub(crate) fn counts(&self) -> &[PartCounts] {
+        &self.counts
+    }
+
     /// Takes from each shared part's counts in `out` (from part `from` on) its boundary pixels
     /// inside the nearer of the other parts of `parts` (those after the shared ones).
-    fn occlude(
+    pub(crate) fn occlude(
         &self,
         parts: &[PartSpans],
         maps: &FeatureMaps,
@@ -332,17 +281,14 @@ impl Cached {
                     }
                     run_counts(maps, y, runs, w)
                 };
-                counts.boundary -= before.boundary - after.boundary;
-                counts.boundary_occluded += before.boundary - after.boundary;
-                counts.boundary_matched -= before.boundary_matched - after.boundary_matched;
-                counts.boundary_dist_sum -= before.boundary_dist_sum - after.boundary_dist_sum;
+                occlude_row(counts, before, after);
             }
         }
     }
 
     /// The union of every part of `parts`: the shared union, with what the other parts add
     /// outside it on the rows they reach.
-    fn union_with(&self, parts: &[PartSpans], maps: &FeatureMaps, runs: &mut Vec<(i32, i32)>) -> BodyCounts {
+    pub(crate) fn union_with(&self, parts: &[PartSpans], maps: &FeatureMaps, runs: &mut Vec<(i32, i32)>) -> BodyCounts {
         let (w, h) = (maps.width() as i32, maps.height() as i32);
         let others = &parts[self.key.len()..];
         let mut body = self.union_total;
@@ -355,4 +301,41 @@ impl Cached {
         }
         body
     }
+}
+
+/// The counts of `parts[i]` with the other `parts` as occluders, its boundary runs (less the
+/// nearer ones) and their counts kept row by row in `rows`.
+fn kept_counts(
+    parts: &[PartSpans],
+    i: usize,
+    maps: &FeatureMaps,
+    (b, row_counts): (&mut Rows, &mut Vec<PartCounts>),
+    runs: &mut Vec<(i32, i32)>,
+    scratch: &mut Vec<(i32, i32)>,
+) -> PartCounts {
+    let w = maps.width() as i32;
+    let p = &parts[i];
+    let mut counts = p.inside(maps);
+    let rows = p.rows();
+    b.start(rows.start);
+    row_counts.clear();
+    for y in rows {
+        counts.boundary_occluded += occluded_runs(parts, i, y, parts.len(), w, runs, scratch);
+        let row = run_counts(maps, y, runs, w);
+        counts.boundary += row.boundary;
+        counts.boundary_matched += row.boundary_matched;
+        counts.boundary_dist_sum += row.boundary_dist_sum;
+        row_counts.push(row);
+        b.push_row(runs);
+    }
+    counts
+}
+
+/// Moves a row's boundary pixels that a nearer part now hides (its counts `before`, and
+/// `after` without them) from `counts`'s boundary to its occluded count.
+fn occlude_row(counts: &mut PartCounts, before: PartCounts, after: PartCounts) {
+    counts.boundary -= before.boundary - after.boundary;
+    counts.boundary_occluded += before.boundary - after.boundary;
+    counts.boundary_matched -= before.boundary_matched - after.boundary_matched;
+    counts.boundary_dist_sum -= before.boundary_dist_sum - after.boundary_dist_sum;
 }
