@@ -85,23 +85,23 @@ fn elbow_round(c: &mut Criterion, view: &ww_model::camera::PinholeCamera, maps: 
         semi_axes_mm: DVec3::new(190.0, 60.0, 90.0),
         rotation: DQuat::IDENTITY,
     };
+    let upper_arm = |rng: &mut Rng| Ellipsoid {
+        centre_mm: DVec3::new(250.0, 1300.0, 1000.0) + DVec3::new(rng.normal(), rng.normal(), rng.normal()) * 30.0,
+        semi_axes_mm: DVec3::new(110.0, 48.0, 48.0),
+        rotation: DQuat::from_rotation_z(1.4 + 0.2 * rng.normal()),
+    };
     let mut particles = Vec::new();
-    let mut upper = head;
-    for k in 0..200 {
-        if k % 5 == 0 {
-            upper = Ellipsoid {
-                centre_mm: DVec3::new(250.0, 1300.0, 1000.0)
-                    + DVec3::new(rng.normal(), rng.normal(), rng.normal()) * 30.0,
-                semi_axes_mm: DVec3::new(110.0, 48.0, 48.0),
-                rotation: DQuat::from_rotation_z(1.4 + 0.2 * rng.normal()),
-            };
-        }
+    let mut upper = upper_arm(&mut rng);
+    for k in 1..=200 {
         let forearm = Ellipsoid {
             centre_mm: DVec3::new(330.0, 1100.0, 950.0) + DVec3::new(rng.normal(), rng.normal(), rng.normal()) * 60.0,
             semi_axes_mm: DVec3::new(150.0, 40.0, 40.0),
             rotation: DQuat::from_rotation_z(1.2 + 0.5 * rng.normal()),
         };
         particles.push([head, shoulders, upper, forearm]);
+        if k % 5 == 0 {
+            upper = upper_arm(&mut rng);
+        }
     }
     let mut scorers = [Scorer::new(view), Scorer::new(view).with_layering(false)];
     let mut out = [PartCounts::default(); 4];

@@ -100,7 +100,8 @@ impl Scorer {
     }
 
     /// Whether the last particle's repeated own part was counted with the shared parts.
-    pub fn layered(&self) -> bool {
+    #[cfg(test)]
+    pub(crate) fn layered(&self) -> bool {
         self.shared.layered()
     }
 
@@ -199,27 +200,14 @@ impl Scorer {
         }
         // With occlusion, shared leading parts (an arm hypothesis's head and shoulders) are
         // counted once per frame and corrected only where the other parts reach; an own part
-        // repeated from the last particle (an elbow round's upper arm) is counted with them,
-        // unless it is counted for its coverage only.
-        let layer = self.layering && cover_only == 0;
+        // repeated from the last particle (an elbow round's upper arm) is counted with them.
         let shared = if occlusion {
-            self.shared.prepare(&self.parts, kept, layer, maps, &mut self.runs, &mut self.scratch)
+            self.shared.prepare(&self.parts, kept, self.layering, maps, &mut self.runs, &mut self.scratch)
         } else {
             0
         };
         if shared > context {
             out[context..shared].copy_from_slice(&self.shared.active().counts()[context..]);
-            for (k, counts) in out[context..shared].iter_mut().enumerate() {
-                if covers_only(cover_only, k) {
-                    *counts = PartCounts {
-                        boundary: 0,
-                        boundary_matched: 0,
-                        boundary_dist_sum: 0,
-                        boundary_occluded: 0,
-                        ..*counts
-                    };
-                }
-            }
         }
         for (i, counts) in out.iter_mut().enumerate().take(parts.len()).skip(shared.max(context)) {
             let part = &self.parts[i];
@@ -252,6 +240,19 @@ impl Scorer {
         if shared > 0 {
             let kept = self.shared.active();
             kept.occlude(&self.parts, maps, context, out, &mut self.runs, &mut self.scratch);
+            // Kept own parts counted for their coverage only lose their boundary after its
+            // correction, which takes from it.
+            for (k, counts) in out[context..shared.max(context)].iter_mut().enumerate() {
+                if covers_only(cover_only, k) {
+                    *counts = PartCounts {
+                        boundary: 0,
+                        boundary_matched: 0,
+                        boundary_dist_sum: 0,
+                        boundary_occluded: 0,
+                        ..*counts
+                    };
+                }
+            }
             return kept.union_with(&self.parts, maps, &mut self.runs);
         }
         self.union(maps)

@@ -49,7 +49,7 @@ impl SharedParts {
     /// How many leading parts of `parts` the kept counts cover (0: none), rebuilding them when
     /// the `kept` leading parts (unchanged since the last particle) are not the ones kept. With
     /// `layer`, a part after the kept ones that repeats the last particle's is counted with
-    /// them (it must not be counted for its coverage only).
+    /// them.
     pub(crate) fn prepare(
         &mut self,
         parts: &[PartSpans],
@@ -72,6 +72,7 @@ impl SharedParts {
     }
 
     /// Whether the last [`Self::prepare`] counted a repeated part with the shared ones.
+    #[cfg(test)]
     pub(crate) fn layered(&self) -> bool {
         self.layered
     }

@@ -340,6 +340,28 @@ fn coverage_only_parts_count_the_references_inside_and_no_boundary() {
             let mut again = [PartCounts::default(); 4];
             scorer.score_particle_in_context(&maps, &parts, context, occlusion, mask, &mut again);
             assert_eq!(again[context..], cover[context..], "{}: scored again", view.name);
+            // The same leading parts with a new last part: the kept ones (marked or not) are
+            // corrected for it before the marks clear their boundaries.
+            let mut changed = parts.clone();
+            changed[3] = Ellipsoid {
+                centre_mm: parts[3].centre_mm + DVec3::new(rng.normal(), rng.normal(), rng.normal()) * 100.0,
+                ..random_part(&mut rng)
+            };
+            let (mut next, mut next_full) = ([PartCounts::default(); 4], [PartCounts::default(); 4]);
+            scorer.score_particle_in_context(&maps, &changed, context, occlusion, mask, &mut next);
+            let mut fresh = Scorer::new(&view);
+            fresh.score_particle_in_context(&maps, &changed, context, occlusion, 0, &mut next_full);
+            for k in 0..4 - context {
+                let (c, f) = (next[context + k], next_full[context + k]);
+                if mask & (1 << k) == 0 {
+                    assert_eq!(c, f, "{}: own part {k} unmarked, last part new", view.name);
+                } else {
+                    assert_eq!(
+                        (c.inside, c.inside_feature, c.boundary, c.boundary_occluded),
+                        (f.inside, f.inside_feature, 0, 0)
+                    );
+                }
+            }
             for k in 0..4 - context {
                 let (c, f, r) = (cover[context + k], full[context + k], slow[context + k]);
                 if mask & (1 << k) == 0 {
