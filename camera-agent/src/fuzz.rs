@@ -42,6 +42,11 @@ pub fn plugin_module(engine: &PluginEngine, bytes: &[u8]) -> bool {
 /// most) and a ring with two processed frames (0 and 1) of a fixed pattern, through the
 /// shipped motion-edge plugin.
 pub fn scoring_fixture() -> Result<(ScoringService, RwLock<Ring>), String> {
+    scoring_fixture_with(64)
+}
+
+/// [`scoring_fixture`] with a service taking up to `max_particles` a request.
+pub fn scoring_fixture_with(max_particles: u32) -> Result<(ScoringService, RwLock<Ring>), String> {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let booth = Booth::load(&root.join("config/booth.toml")).map_err(|e| e.to_string())?;
     let cam = booth.camera("left").map_err(|e| e.to_string())?;
@@ -58,7 +63,7 @@ pub fn scoring_fixture() -> Result<(ScoringService, RwLock<Ring>), String> {
         let (frame, _) = pipeline.process(&raw).map_err(|e| e.to_string())?;
         ring.write().unwrap_or_else(|e| e.into_inner()).push(Arc::new(frame));
     }
-    Ok((ScoringService::new("left", Scorer::new(&view), 64), ring))
+    Ok((ScoringService::new("left", Scorer::new(&view), max_particles), ring))
 }
 
 #[cfg(test)]

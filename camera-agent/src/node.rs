@@ -208,7 +208,8 @@ pub fn run(
     // Scoring.
     let (score_tx, score_rx) = mpsc::sync_channel::<Query>(32);
     let scorer = Scorer::new(&view);
-    let service = ScoringService::new(&id, scorer, cfg.max_particles);
+    let service = ScoringService::new(&id, scorer, cfg.max_particles).with_idle_helpers(cfg.idle_helpers);
+    let helpers = service.helpers();
     let score_worker = spawn_scoring(service, score_rx, ring.clone(), counters.clone(), keys.cam_score(&id));
     let c = counters.clone();
     let score_key = keys.cam_score(&id);
@@ -264,11 +265,12 @@ pub fn run(
         .map_err(zerr(keys.cam_status(&id)))?;
 
     eprintln!(
-        "agent {id}: ready ({} {}, {}x{} undistorted)",
+        "agent {id}: ready ({} {}, {}x{} undistorted, {})",
         pipeline.stage_ref().info().name,
         pipeline.stage_ref().info().short_hash(),
         view.width_px,
-        view.height_px
+        view.height_px,
+        helper_note(helpers, cfg.idle_helpers)
     );
     let mut processed = 0u64;
     let mut window = (Instant::now(), 0u64, Duration::ZERO);
@@ -420,6 +422,15 @@ fn preview(rgb: &[u8], w: u32, h: u32, scale: u32) -> Option<Vec<u8>> {
         }
     }
     ww_sim::image::encode_png(pw, ph, 3, &out).ok()
+}
+
+/// What the startup line says of the scoring threads.
+fn helper_note(running: usize, asked: usize) -> String {
+    match (running, asked) {
+        (_, 0) => "one scoring thread".into(),
+        (r, a) if r == a => format!("scoring with {r} idle-priority helper thread{}", if r == 1 { "" } else { "s" }),
+        (r, a) => format!("{r} of {a} idle-priority helper threads (this system refused idle priority)"),
+    }
 }
 
 fn spawn_scoring(

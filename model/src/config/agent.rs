@@ -30,6 +30,10 @@ pub struct AgentConfig {
     /// Particles accepted in one scoring request.
     #[serde(default = "default_max_particles")]
     pub max_particles: u32,
+    /// Scoring threads beside the first, at idle priority (Linux): they take a request's
+    /// particles only while a core would otherwise wait (0: none).
+    #[serde(default = "default_idle_helpers")]
+    pub idle_helpers: usize,
     /// A boundary pixel within this distance of a feature pixel matches, pixels.
     #[serde(default = "default_tolerance")]
     pub edge_tolerance_px: f32,
@@ -62,6 +66,9 @@ fn default_queue() -> usize {
 fn default_max_particles() -> u32 {
     20_000
 }
+fn default_idle_helpers() -> usize {
+    1
+}
 fn default_tolerance() -> f32 {
     2.0
 }
@@ -85,6 +92,7 @@ impl Default for AgentConfig {
             ring_frames: default_ring(),
             queue_frames: default_queue(),
             max_particles: default_max_particles(),
+            idle_helpers: default_idle_helpers(),
             edge_tolerance_px: default_tolerance(),
             distance_cap_px: default_cap(),
             preview_every: default_preview_every(),
@@ -127,6 +135,9 @@ impl AgentConfig {
         }
         if self.max_particles == 0 {
             return Err(("max_particles", "must be above 0".into()));
+        }
+        if self.idle_helpers > 16 {
+            return Err(("idle_helpers", format!("{}: use 0 to 16", self.idle_helpers)));
         }
         if !(self.edge_tolerance_px >= 0.0 && self.edge_tolerance_px <= 64.0) {
             return Err(("edge_tolerance_px", format!("{}: use 0 to 64", self.edge_tolerance_px)));
