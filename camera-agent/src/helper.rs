@@ -21,16 +21,16 @@ use crate::pipeline::ProcessedFrame;
 
 /// Particles a thread takes at a time: consecutive particles share parts (an arm round's
 /// head and shoulders, an elbow round's upper arm), which a scorer keeps between them.
-pub(crate) const CHUNK_PARTICLES: usize = 32;
+const CHUNK_PARTICLES: usize = 32;
 
 /// One request against one frame, shared by the threads that score it.
 #[derive(Debug)]
 pub(crate) struct Job {
-    pub(crate) req: ScoreRequest,
-    pub(crate) frame: Arc<ProcessedFrame>,
+    req: ScoreRequest,
+    frame: Arc<ProcessedFrame>,
     /// The valid shared parts, and whether all were.
-    pub(crate) shared: Vec<Ellipsoid>,
-    pub(crate) shared_valid: bool,
+    shared: Vec<Ellipsoid>,
+    shared_valid: bool,
     next: AtomicUsize,
     chunks: usize,
     results: Mutex<Results>,
@@ -77,6 +77,7 @@ impl Job {
     }
 
     /// How many chunks a helper's counts were taken for.
+    #[cfg(test)]
     pub(crate) fn helped(&self) -> usize {
         self.helped.load(Ordering::Relaxed)
     }
@@ -117,13 +118,11 @@ impl Job {
             self.store(c, worker, false);
         }
         // The chunks a helper still holds: scored here too, so a starved helper costs no wait.
-        let held: Vec<usize> = {
-            let r = self.results.lock().unwrap_or_else(PoisonError::into_inner);
-            (0..self.chunks).filter(|&c| !r.done[c]).collect()
-        };
-        for c in held {
-            worker.score(self, c);
-            self.store(c, worker, false);
+        for c in 0..self.chunks {
+            if !self.results.lock().unwrap_or_else(PoisonError::into_inner).done[c] {
+                worker.score(self, c);
+                self.store(c, worker, false);
+            }
         }
         // Every chunk is in, so a helper's late chunk is dropped.
         let mut r = self.results.lock().unwrap_or_else(PoisonError::into_inner);

@@ -15,8 +15,8 @@ pub struct ScoringService {
     max_particles: u32,
     worker: Worker,
     helpers: Vec<Helper>,
-    /// Chunks of the last request the helpers scored (tests read it).
-    #[cfg_attr(not(test), allow(dead_code))]
+    /// Chunks of the last request the helpers scored.
+    #[cfg(test)]
     last_helped: usize,
 }
 
@@ -28,6 +28,7 @@ impl ScoringService {
             max_particles,
             worker: Worker::new(scorer),
             helpers: Vec::new(),
+            #[cfg(test)]
             last_helped: 0,
         }
     }
@@ -91,7 +92,10 @@ impl ScoringService {
         for helper in helpers {
             helper.withdraw();
         }
-        self.last_helped = job.helped();
+        #[cfg(test)]
+        {
+            self.last_helped = job.helped();
+        }
         Ok(Scores {
             frame_index,
             capture_time_us,
@@ -113,7 +117,7 @@ mod tests {
 
     use super::*;
     use crate::fuzz::{scoring_fixture, scoring_fixture_with};
-    use crate::helper::{Job, Worker, idle_priority};
+    use crate::helper::{Job, idle_priority};
 
     fn scores(service: &mut ScoringService, ring: &RwLock<Ring>, req: &ScoreRequest) -> Vec<PartCounts> {
         let reply = service.handle(&req.encode(), ring);
@@ -201,15 +205,10 @@ mod tests {
         let req = arm_round(200, 0);
         let want = alone.handle(&req.encode(), &ring).result.unwrap();
         let frame = ring.read().unwrap().get(FrameSelector::Index(1)).unwrap();
-        let view = {
-            let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-            let booth = ww_model::config::Booth::load(&root.join("config/booth.toml")).unwrap();
-            booth.pinhole(booth.camera("left").unwrap())
-        };
         let job = Job::new(req, frame);
         // A helper took the first two chunks and never ran again.
         assert_eq!((job.claim(), job.claim()), (Some(0), Some(1)));
-        let (parts, bodies) = job.run(&mut Worker::new(Scorer::new(&view)));
+        let (parts, bodies) = job.run(&mut alone.worker.clone());
         assert_eq!((parts, bodies), (want.parts, want.bodies));
         assert_eq!(job.helped(), 0);
     }
