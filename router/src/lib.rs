@@ -30,7 +30,21 @@ pub enum RouterError {
         /// What Zenoh said.
         message: String,
     },
-    /// The runtime failed to start (a port in use, a plugin failing).
+    /// A plugin's address cannot be bound (checked before Zenoh starts: its plugin loader
+    /// panics when a required plugin fails to start).
+    #[error("cannot serve the {plugin} on {addr} ({hint})")]
+    PluginAddress {
+        /// Which plugin.
+        plugin: &'static str,
+        /// The address it would listen on.
+        addr: String,
+        /// What to do about it.
+        hint: String,
+        /// Why the address could not be bound.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The runtime failed to start (a listen endpoint in use, a plugin failing).
     #[error("cannot start the router: {message}")]
     Start {
         /// What Zenoh said.
@@ -120,6 +134,7 @@ pub async fn run(
     ready: impl FnOnce(),
     shutdown: impl std::future::Future<Output = ()>,
 ) -> Result<(), RouterError> {
+    check_plugin_addresses(&config)?;
     let start = |e: zenoh::Error| RouterError::Start { message: e.to_string() };
     let mut plugins = PluginsManager::static_plugins_only();
     plugins.declare_static_plugin::<zenoh_plugin_rest::RestPlugin, &str>("rest", true);
@@ -131,4 +146,75 @@ pub async fn run(
     shutdown.await;
     let _ = session.close().await;
     Ok(())
+}
+
+/// The plugins' addresses: (plugin, configuration key, command-line flag).
+const PLUGIN_ADDRESSES: [(&str, &str, &str); 2] = [
+    ("REST plugin", "plugins/rest/http_port", "--rest"),
+    ("websocket (remote-api) plugin", "plugins/remote_api/websocket_port", "--websocket"),
+];
+
+/// Binds each plugin's address once and lets it go, so that a port already taken is an error
+/// saying which and what to do, not the panic of Zenoh's plugin loader.
+fn check_plugin_addresses(config: &zenoh::Config) -> Result<(), RouterError> {
+    for (plugin, key, flag) in PLUGIN_ADDRESSES {
+        let Some(addr) = config.get_json(key).ok().and_then(|json| bind_address(&json)) else { continue };
+        if let Err(source) = std::net::TcpListener::bind(addr.as_str()) {
+            let hint = if source.kind() == std::io::ErrorKind::AddrInUse {
+                format!(
+                    "in use: is another `ww router` or `ww demo` running? Stop it, or choose another address with {flag}"
+                )
+            } else {
+                format!("choose another address with {flag}")
+            };
+            return Err(RouterError::PluginAddress { plugin, addr, hint, source });
+        }
+    }
+    Ok(())
+}
+
+/// The socket address a plugin's setting names: `host:port`, or a bare port on every
+/// interface (as the REST plugin reads it).
+fn bind_address(json: &str) -> Option<String> {
+    match serde_json::from_str::<serde_json::Value>(json).ok()? {
+        serde_json::Value::Number(port) => port.as_u64().map(|p| format!("[::]:{p}")),
+        serde_json::Value::String(s) if s.parse::<u16>().is_ok() => Some(format!("[::]:{s}")),
+        serde_json::Value::String(s) => Some(s),
+        _ => None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn config_with(rest: &str, websocket: &str) -> zenoh::Config {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../config/zenoh/router.json5");
+        let overrides =
+            Overrides { rest: Some(rest.into()), websocket: Some(websocket.into()), ..Overrides::default() };
+        load_config(&path, &overrides).expect("the shipped router configuration")
+    }
+
+    #[test]
+    fn a_taken_plugin_port_is_an_error_naming_the_plugin_and_the_flag() {
+        let taken = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+        let taken_addr = taken.local_addr().unwrap().to_string();
+        let free = || std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().to_string();
+        let err = check_plugin_addresses(&config_with(&taken_addr, &free())).unwrap_err();
+        let RouterError::PluginAddress { plugin, ref addr, ref source, .. } = err else { panic!("{err}") };
+        assert_eq!((plugin, addr.as_str()), ("REST plugin", taken_addr.as_str()));
+        assert_eq!(source.kind(), std::io::ErrorKind::AddrInUse);
+        assert!(err.to_string().contains("--rest"), "{err}");
+        let err = check_plugin_addresses(&config_with(&free(), &taken_addr)).unwrap_err();
+        assert!(err.to_string().contains("websocket") && err.to_string().contains("--websocket"), "{err}");
+        check_plugin_addresses(&config_with(&free(), &free())).expect("free ports pass");
+    }
+
+    #[test]
+    fn a_bare_port_means_every_interface() {
+        assert_eq!(bind_address("8000").as_deref(), Some("[::]:8000"));
+        assert_eq!(bind_address("\"8000\"").as_deref(), Some("[::]:8000"));
+        assert_eq!(bind_address("\"127.0.0.1:8000\"").as_deref(), Some("127.0.0.1:8000"));
+        assert_eq!(bind_address("null"), None);
+    }
 }

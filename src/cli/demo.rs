@@ -164,9 +164,12 @@ impl Node {
                 Err(mpsc::RecvTimeoutError::Timeout) if Instant::now() < deadline => {}
                 Err(_) => {
                     let status = self.child.try_wait().ok().flatten();
-                    let why = status.map_or_else(|| "did not get ready".to_owned(), |s| format!("exited ({s})"));
+                    let why = status.map_or_else(
+                        || format!("did not get ready within {timeout:?}"),
+                        |s| format!("exited ({s}) before it was ready"),
+                    );
                     let tail = last.iter().rev().take(5).rev().cloned().collect::<Vec<_>>().join("\n  ");
-                    bail!("the {} {why} within {timeout:?}; its last lines:\n  {tail}", self.name);
+                    bail!("the {} {why}; its last lines:\n  {tail}", self.name);
                 }
             }
         }
