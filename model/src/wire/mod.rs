@@ -4,6 +4,7 @@
 
 mod bytes;
 mod feature;
+mod packed;
 mod score;
 
 pub use feature::FeatureFrame;
@@ -15,8 +16,9 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 /// Version of every postcard payload defined here (2: part counts carry the occluded
-/// boundary; 3: score requests carry shared parts once).
-pub const WIRE_VERSION: u16 = 4;
+/// boundary; 3: score requests carry shared parts once; 4: coverage-only parts; 5: the
+/// scoring round's ellipsoids and counts as fixed-width records).
+pub const WIRE_VERSION: u16 = 5;
 /// Largest frame side accepted from the wire, pixels.
 pub const MAX_FRAME_SIDE: u32 = 8192;
 

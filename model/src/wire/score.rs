@@ -5,6 +5,7 @@
 use glam::{DQuat, DVec3};
 use serde::{Deserialize, Serialize};
 
+use super::packed::{self, Record, put_u32, u32_at};
 use super::{WIRE_VERSION, WireError, decode, encode};
 use crate::quadric::Ellipsoid;
 
@@ -49,6 +50,27 @@ impl WireEllipsoid {
     }
 }
 
+impl Record for WireEllipsoid {
+    const BYTES: usize = 40;
+
+    fn write(&self, out: &mut [u8]) {
+        let out = &mut out[..Self::BYTES];
+        for (k, v) in self.centre_mm.iter().chain(&self.semi_axes_mm).chain(&self.rotation_xyzw).enumerate() {
+            put_u32(out, 4 * k, v.to_bits());
+        }
+    }
+
+    fn read(bytes: &[u8]) -> Option<Self> {
+        let bytes = &bytes[..Self::BYTES];
+        let f = |k: usize| f32::from_bits(u32_at(bytes, 4 * k));
+        Some(Self {
+            centre_mm: [f(0), f(1), f(2)],
+            semi_axes_mm: [f(3), f(4), f(5)],
+            rotation_xyzw: [f(6), f(7), f(8), f(9)],
+        })
+    }
+}
+
 /// Which frame to score against.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum FrameSelector {
@@ -82,10 +104,12 @@ pub struct ScoreRequest {
     /// Whole-body mode: ellipsoids every particle starts with (an arm hypothesis's head and
     /// shoulders), sent once. They occlude and belong to each particle's union like its own
     /// parts, but get no counts of their own. Empty in parts mode.
+    #[serde(with = "packed")]
     pub shared: Vec<WireEllipsoid>,
     /// Each particle's own ellipsoids (after the shared ones).
     pub parts_per_particle: u16,
     /// `particles * parts_per_particle` ellipsoids, particle by particle.
+    #[serde(with = "packed")]
     pub ellipsoids: Vec<WireEllipsoid>,
     /// Bit `k` set: own part `k` of every particle is counted for its coverage only
     /// (`projected`, `inside`, `inside_feature`; the boundary counts are zero and cost nothing).
@@ -179,6 +203,47 @@ pub struct PartCounts {
     pub boundary_occluded: u32,
 }
 
+impl Record for PartCounts {
+    const BYTES: usize = 25;
+
+    fn write(&self, out: &mut [u8]) {
+        let out = &mut out[..Self::BYTES];
+        out[0] = u8::from(self.projected);
+        for (k, v) in [
+            self.inside,
+            self.inside_feature,
+            self.boundary,
+            self.boundary_matched,
+            self.boundary_dist_sum,
+            self.boundary_occluded,
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            put_u32(out, 1 + 4 * k, v);
+        }
+    }
+
+    fn read(bytes: &[u8]) -> Option<Self> {
+        let bytes = &bytes[..Self::BYTES];
+        let projected = match bytes[0] {
+            0 => false,
+            1 => true,
+            _ => return None,
+        };
+        let u = |k: usize| u32_at(bytes, 1 + 4 * k);
+        Some(Self {
+            projected,
+            inside: u(0),
+            inside_feature: u(1),
+            boundary: u(2),
+            boundary_matched: u(3),
+            boundary_dist_sum: u(4),
+            boundary_occluded: u(5),
+        })
+    }
+}
+
 /// Counts of a particle's parts together (whole-body mode).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct BodyCounts {
@@ -186,6 +251,21 @@ pub struct BodyCounts {
     pub union_inside: u32,
     /// Of those, feature pixels.
     pub union_feature: u32,
+}
+
+impl Record for BodyCounts {
+    const BYTES: usize = 8;
+
+    fn write(&self, out: &mut [u8]) {
+        let out = &mut out[..Self::BYTES];
+        put_u32(out, 0, self.union_inside);
+        put_u32(out, 4, self.union_feature);
+    }
+
+    fn read(bytes: &[u8]) -> Option<Self> {
+        let bytes = &bytes[..Self::BYTES];
+        Some(Self { union_inside: u32_at(bytes, 0), union_feature: u32_at(bytes, 4) })
+    }
 }
 
 /// Why an agent could not score.
@@ -241,8 +321,10 @@ pub struct Scores {
     /// Parts per particle (the request's own parts; shared parts get no counts).
     pub parts_per_particle: u16,
     /// Per particle and own part, particle by particle.
+    #[serde(with = "packed")]
     pub parts: Vec<PartCounts>,
     /// Per particle (whole-body mode only).
+    #[serde(with = "packed")]
     pub bodies: Vec<BodyCounts>,
 }
 
@@ -312,5 +394,45 @@ mod tests {
         assert_eq!(ScoreReply::decode(&rep.encode()).unwrap(), rep);
         let bad = WireEllipsoid { semi_axes_mm: [0.0, 1.0, 1.0], ..w };
         assert!(bad.to_ellipsoid().is_none());
+    }
+
+    #[test]
+    fn counts_travel_as_fixed_width_records() {
+        let part = |k: u32| PartCounts {
+            projected: k.is_multiple_of(2),
+            inside: k,
+            inside_feature: k / 2,
+            boundary: 3 * k,
+            boundary_matched: k + 1,
+            boundary_dist_sum: u32::MAX - k,
+            boundary_occluded: 7 * k,
+        };
+        let parts: Vec<PartCounts> = (0..300).map(part).collect();
+        let bodies = (0..150).map(|k| BodyCounts { union_inside: k * 11, union_feature: k }).collect();
+        let scores =
+            Scores { frame_index: 5, capture_time_us: 6, feature_total: 7, parts_per_particle: 2, parts, bodies };
+        let reply = ScoreReply::new(3, "ceiling", Ok(scores));
+        let bytes = reply.encode();
+        assert_eq!(ScoreReply::decode(&bytes).unwrap(), reply);
+        // 25 bytes a part and 8 a body, and a few dozen for the rest.
+        let records = 300 * PartCounts::BYTES + 150 * BodyCounts::BYTES;
+        assert!((records..records + 40).contains(&bytes.len()), "{} bytes", bytes.len());
+        // A `projected` flag other than 0 or 1 is refused, not read as true.
+        let first_flag = bytes.len() - records - 2;
+        assert_eq!(bytes[first_flag], 1, "part 0 projected");
+        let mut flagged = bytes.clone();
+        flagged[first_flag] = 2;
+        let err = ScoreReply::decode(&flagged).unwrap_err();
+        assert!(matches!(err, WireError::Malformed { .. }), "{err}");
+        let e = WireEllipsoid {
+            centre_mm: [1.5, -2.0, 3e3],
+            semi_axes_mm: [4.0, 5.0, 6.0],
+            rotation_xyzw: [0.0, 0.6, 0.0, 0.8],
+        };
+        let req =
+            ScoreRequest::new(9, FrameSelector::Latest, ScoreMode::WholeBody, 1, vec![e; 50]).with_shared(vec![e]);
+        let bytes = req.encode();
+        assert_eq!(ScoreRequest::decode(&bytes).unwrap(), req);
+        assert!((51 * WireEllipsoid::BYTES..51 * WireEllipsoid::BYTES + 30).contains(&bytes.len()), "{}", bytes.len());
     }
 }
