@@ -30,6 +30,13 @@ fn side_by_side(rounds: usize, mut a: impl FnMut(), mut b: impl FnMut()) -> (f64
     (median_us(ta), median_us(tb))
 }
 
+/// Prints the encoding's and the decoding's medians (records, field by field) and their ratios.
+fn print_ratios(encode: (f64, f64), decode: (f64, f64)) {
+    for (what, (records, fields)) in [("encode", encode), ("decode", decode)] {
+        println!("  {what}: records {records:.1} us, field by field {fields:.1} us: {:.2}x", fields / records);
+    }
+}
+
 fn main() {
     let mut rng = Rng::new(5);
     let mut count = |scale: f64| (rng.uniform() * scale) as u32;
@@ -72,14 +79,7 @@ fn main() {
         records.len(),
         fields.len()
     );
-    println!(
-        "  encode: records {enc_records:.1} us, field by field {enc_fields:.1} us: {:.2}x",
-        enc_fields / enc_records
-    );
-    println!(
-        "  decode: records {dec_records:.1} us, field by field {dec_fields:.1} us: {:.2}x",
-        dec_fields / dec_records
-    );
+    print_ratios((enc_records, enc_fields), (dec_records, dec_fields));
 
     let mut f = || rng.uniform() as f32;
     let ellipsoids: Vec<WireEllipsoid> = (0..4000)
@@ -103,12 +103,5 @@ fn main() {
         || drop(black_box(postcard::from_bytes::<Vec<WireEllipsoid>>(black_box(&fields)))),
     );
     println!("request of 4000 ellipsoids: {} bytes as records, {} field by field", records.len(), fields.len());
-    println!(
-        "  encode: records {enc_records:.1} us, field by field {enc_fields:.1} us: {:.2}x",
-        enc_fields / enc_records
-    );
-    println!(
-        "  decode: records {dec_records:.1} us, field by field {dec_fields:.1} us: {:.2}x",
-        dec_fields / dec_records
-    );
+    print_ratios((enc_records, enc_fields), (dec_records, dec_fields));
 }
