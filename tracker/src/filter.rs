@@ -46,8 +46,18 @@ pub trait Space {
     ) -> Self::State;
     /// The motion from `from` to `to`.
     fn motion(&self, from: &Self::State, to: &Self::State) -> Self::Motion;
+    /// What [`Self::distance`] reads of a state, worked out once a particle before the
+    /// clustering compares the particles with the clusters' seeds (a bone's direction, say,
+    /// rather than its rotation).
+    type Key: Copy + std::fmt::Debug;
+    /// A state's clustering key.
+    fn key(&self, s: &Self::State) -> Self::Key;
+    /// The distance of two states from their keys.
+    fn key_distance(&self, a: &Self::Key, b: &Self::Key) -> f64;
     /// A distance for clustering.
-    fn distance(&self, a: &Self::State, b: &Self::State) -> f64;
+    fn distance(&self, a: &Self::State, b: &Self::State) -> f64 {
+        self.key_distance(&self.key(a), &self.key(b))
+    }
     /// The cluster radius.
     fn cluster_radius(&self) -> f64;
     /// The weighted mean of some states (weights need not sum to one).
@@ -113,6 +123,8 @@ pub struct Filter<S: Space> {
     explore_stride: usize,
     /// The weights the estimate uses when explorers wait.
     estimate_weights: Vec<f64>,
+    /// The particles' clustering keys (reused).
+    keys: Vec<S::Key>,
     searching_frames: u32,
     estimate_mode: Estimate,
     rng: Rng,
@@ -151,6 +163,7 @@ impl<S: Space> Filter<S> {
             swarm_anchor: None,
             explore_stride: 0,
             estimate_weights: Vec::new(),
+            keys: Vec::new(),
             searching_frames: 0,
             estimate_mode,
             rng,
@@ -340,10 +353,13 @@ impl<S: Space> Filter<S> {
         };
         self.estimate = match self.estimate_mode {
             Estimate::Cluster => {
-                let (space, particles) = (&self.space, &self.particles);
+                let space = &self.space;
+                self.keys.clear();
+                self.keys.extend(self.particles.iter().map(|p| space.key(p)));
+                let keys = &self.keys;
                 heaviest_cluster(
                     estimate_weights,
-                    |a, b| space.distance(&particles[a], &particles[b]),
+                    |a, b| space.key_distance(&keys[a], &keys[b]),
                     space.cluster_radius(),
                     &mut self.cluster,
                     &mut self.members,
@@ -427,7 +443,11 @@ mod tests {
         fn motion(&self, from: &f64, to: &f64) -> f64 {
             to - from
         }
-        fn distance(&self, a: &f64, b: &f64) -> f64 {
+        type Key = f64;
+        fn key(&self, s: &f64) -> f64 {
+            *s
+        }
+        fn key_distance(&self, a: &f64, b: &f64) -> f64 {
             (a - b).abs()
         }
         fn cluster_radius(&self) -> f64 {

@@ -176,7 +176,13 @@ impl Space for RootSpace {
         (to.head_mm - from.head_mm, to.yaw_rad - from.yaw_rad, leans)
     }
 
-    fn distance(&self, a: &Root, b: &Root) -> f64 {
+    type Key = Root;
+
+    fn key(&self, s: &Root) -> Root {
+        *s
+    }
+
+    fn key_distance(&self, a: &Root, b: &Root) -> f64 {
         // 100 mm of head position weighs as much as 0.35 rad (20 degrees) of yaw, and as a
         // lean of 0.5 rad (which moves the shoulders by about 100 mm).
         a.head_mm.distance(b.head_mm)
@@ -263,8 +269,15 @@ impl Space for SwingSpace {
         quat::difference(*to, *from)
     }
 
-    fn distance(&self, a: &DQuat, b: &DQuat) -> f64 {
-        (*a * self.rest).angle_between(*b * self.rest)
+    /// The bone's direction.
+    type Key = DVec3;
+
+    fn key(&self, s: &DQuat) -> DVec3 {
+        *s * self.rest
+    }
+
+    fn key_distance(&self, a: &DVec3, b: &DVec3) -> f64 {
+        a.angle_between(*b)
     }
 
     fn cluster_radius(&self) -> f64 {
@@ -356,9 +369,16 @@ impl Space for ShoulderSpace {
         self.swing.motion(&from.swing, &to.swing)
     }
 
-    fn distance(&self, a: &Shoulder, b: &Shoulder) -> f64 {
+    /// The bone's direction and the joint's place.
+    type Key = (DVec3, DVec3);
+
+    fn key(&self, s: &Shoulder) -> (DVec3, DVec3) {
+        (self.swing.key(&s.swing), s.offset_mm)
+    }
+
+    fn key_distance(&self, a: &(DVec3, DVec3), b: &(DVec3, DVec3)) -> f64 {
         // 50 mm of the joint's place weighs as much as 10 degrees of swing.
-        self.swing.distance(&a.swing, &b.swing) + a.offset_mm.distance(b.offset_mm) / 290.0
+        self.swing.key_distance(&a.0, &b.0) + a.1.distance(b.1) / 290.0
     }
 
     fn cluster_radius(&self) -> f64 {
@@ -495,11 +515,17 @@ impl Space for PoseSpace {
         }
     }
 
-    fn distance(&self, a: &UpperBodyPose, b: &UpperBodyPose) -> f64 {
+    /// The root, and the four bones' directions.
+    type Key = (Root, [DVec3; 4]);
+
+    fn key(&self, p: &UpperBodyPose) -> (Root, [DVec3; 4]) {
+        let (s, j) = (self.joint_spaces(), joints_of(p));
+        (root_of(p), [0, 1, 2, 3].map(|k| s[k].key(&j[k])))
+    }
+
+    fn key_distance(&self, a: &(Root, [DVec3; 4]), b: &(Root, [DVec3; 4])) -> f64 {
         let s = self.joint_spaces();
-        let (ja, jb) = (joints_of(a), joints_of(b));
-        self.root.distance(&root_of(a), &root_of(b))
-            + (0..4).map(|k| s[k].distance(&ja[k], &jb[k]) * 300.0).sum::<f64>()
+        self.root.key_distance(&a.0, &b.0) + (0..4).map(|k| s[k].key_distance(&a.1[k], &b.1[k]) * 300.0).sum::<f64>()
     }
 
     fn cluster_radius(&self) -> f64 {
