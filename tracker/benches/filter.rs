@@ -48,7 +48,7 @@ fn bench(c: &mut Criterion) {
 /// directions once a particle) and by states (two rotations each comparison), alternating;
 /// the same members both ways, and the ratio of the medians printed.
 fn clustering() {
-    let Ok(limits) = JointLimits::from_config(&JointLimitsConfig::default()) else { return };
+    let limits = JointLimits::from_config(&JointLimitsConfig::default()).expect("the default joint limits");
     let space = SwingSpace { limit: limits.left_elbow, rest: Side::Left.rest_direction() };
     let mut rng = Rng::new(11);
     let poses: Vec<_> = (0..3).map(|_| space.random(&mut rng)).collect();

@@ -23,6 +23,10 @@ pub trait Space {
     type State: Copy + std::fmt::Debug;
     /// The motion between two estimates (the transition's velocity).
     type Motion: Copy + std::fmt::Debug;
+    /// What [`Self::distance`] reads of a state, worked out once a particle before the
+    /// clustering compares the particles with the clusters' seeds (a bone's direction, say,
+    /// rather than its rotation).
+    type Key: Copy + std::fmt::Debug;
 
     /// The motion of a state that does not move.
     fn still(&self) -> Self::Motion;
@@ -46,10 +50,6 @@ pub trait Space {
     ) -> Self::State;
     /// The motion from `from` to `to`.
     fn motion(&self, from: &Self::State, to: &Self::State) -> Self::Motion;
-    /// What [`Self::distance`] reads of a state, worked out once a particle before the
-    /// clustering compares the particles with the clusters' seeds (a bone's direction, say,
-    /// rather than its rotation).
-    type Key: Copy + std::fmt::Debug;
     /// A state's clustering key.
     fn key(&self, s: &Self::State) -> Self::Key;
     /// The distance of two states from their keys.
@@ -427,6 +427,7 @@ mod tests {
     impl Space for Line {
         type State = f64;
         type Motion = f64;
+        type Key = f64;
         fn still(&self) -> f64 {
             0.0
         }
@@ -443,7 +444,6 @@ mod tests {
         fn motion(&self, from: &f64, to: &f64) -> f64 {
             to - from
         }
-        type Key = f64;
         fn key(&self, s: &f64) -> f64 {
             *s
         }

@@ -97,6 +97,7 @@ impl RootSpace {
 impl Space for RootSpace {
     type State = Root;
     type Motion = RootMotion;
+    type Key = Root;
 
     fn still(&self) -> Self::Motion {
         (DVec3::ZERO, 0.0, [0.0; 2])
@@ -176,8 +177,6 @@ impl Space for RootSpace {
         (to.head_mm - from.head_mm, to.yaw_rad - from.yaw_rad, leans)
     }
 
-    type Key = Root;
-
     fn key(&self, s: &Root) -> Root {
         *s
     }
@@ -241,6 +240,8 @@ impl SwingSpace {
 impl Space for SwingSpace {
     type State = DQuat;
     type Motion = DQuat;
+    /// The bone's direction.
+    type Key = DVec3;
 
     fn still(&self) -> DQuat {
         DQuat::IDENTITY
@@ -268,9 +269,6 @@ impl Space for SwingSpace {
     fn motion(&self, from: &DQuat, to: &DQuat) -> DQuat {
         quat::difference(*to, *from)
     }
-
-    /// The bone's direction.
-    type Key = DVec3;
 
     fn key(&self, s: &DQuat) -> DVec3 {
         *s * self.rest
@@ -332,6 +330,8 @@ impl Space for ShoulderSpace {
     type State = Shoulder;
     /// The swing's motion: the joint's place has no velocity (below).
     type Motion = DQuat;
+    /// The bone's direction and the joint's place.
+    type Key = (DVec3, DVec3);
 
     fn still(&self) -> DQuat {
         self.swing.still()
@@ -368,9 +368,6 @@ impl Space for ShoulderSpace {
     fn motion(&self, from: &Shoulder, to: &Shoulder) -> DQuat {
         self.swing.motion(&from.swing, &to.swing)
     }
-
-    /// The bone's direction and the joint's place.
-    type Key = (DVec3, DVec3);
 
     fn key(&self, s: &Shoulder) -> (DVec3, DVec3) {
         (self.swing.key(&s.swing), s.offset_mm)
@@ -468,6 +465,8 @@ fn root_of(p: &UpperBodyPose) -> Root {
 impl Space for PoseSpace {
     type State = UpperBodyPose;
     type Motion = PoseMotion;
+    /// The root, and the four bones' directions.
+    type Key = (Root, [DVec3; 4]);
 
     fn still(&self) -> PoseMotion {
         PoseMotion { root: (DVec3::ZERO, 0.0, [0.0; 2]), joints: [DQuat::IDENTITY; 4] }
@@ -514,9 +513,6 @@ impl Space for PoseSpace {
             joints: [0, 1, 2, 3].map(|k| quat::difference(b[k], a[k])),
         }
     }
-
-    /// The root, and the four bones' directions.
-    type Key = (Root, [DVec3; 4]);
 
     fn key(&self, p: &UpperBodyPose) -> (Root, [DVec3; 4]) {
         let (s, j) = (self.joint_spaces(), joints_of(p));
