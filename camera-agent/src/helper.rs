@@ -14,7 +14,7 @@ use std::sync::{Arc, Condvar, Mutex, PoisonError};
 use std::thread::JoinHandle;
 
 use ww_model::quadric::Ellipsoid;
-use ww_model::wire::{BodyCounts, PartCounts, ScoreMode, ScoreRequest};
+use ww_model::wire::{BodyCounts, PartCounts, ScoreMode, ScoreRequest, WireEllipsoid};
 use ww_scoring::Scorer;
 
 use crate::pipeline::ProcessedFrame;
@@ -162,7 +162,15 @@ impl Worker {
         let range = job.particles(c);
         self.out_parts.clear();
         self.out_bodies.clear();
-        for particle in req.ellipsoids[range.start * ppp..range.end * ppp].chunks_exact(ppp) {
+        let ellipsoids = &req.ellipsoids[range.start * ppp..range.end * ppp];
+        if let Some(share) = req.filled_share {
+            // Only classified (the hull probe's cells): every part on its own, coverage only.
+            let (maps, scorer) = (&job.frame.maps, &mut self.scorer);
+            let mut classify = |w: &WireEllipsoid| w.to_ellipsoid().map(|e| scorer.classify_part(maps, &e, share));
+            self.out_parts.extend(ellipsoids.iter().map(|w| classify(w).unwrap_or_default()));
+            return;
+        }
+        for particle in ellipsoids.chunks_exact(ppp) {
             self.parts.clear();
             self.parts.extend_from_slice(&job.shared);
             self.valid.clear();

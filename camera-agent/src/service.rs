@@ -213,6 +213,37 @@ mod tests {
         assert_eq!(job.helped(), 0);
     }
 
+    #[test]
+    fn probe_cells_classified_against_a_share_classify_as_their_counts() {
+        let (mut service, ring) = scoring_fixture_with(4_000).unwrap();
+        let mut helped = scoring_fixture_with(4_000).unwrap().0.with_helpers(1, false);
+        // Cells of 100 mm all over the booth, some out of the camera's view, one invalid.
+        let mut cells: Vec<WireEllipsoid> = (0..2000)
+            .map(|k| {
+                let at = DVec3::new((k % 10) as f64 * 300.0, (k / 10 % 20) as f64 * 120.0, (k / 200) as f64 * 300.0);
+                WireEllipsoid::from(&Ellipsoid {
+                    centre_mm: DVec3::new(-1500.0, 200.0, -200.0) + at,
+                    semi_axes_mm: DVec3::splat(50.0),
+                    rotation: DQuat::IDENTITY,
+                })
+            })
+            .collect();
+        cells[17].semi_axes_mm[0] = -1.0;
+        let counted = ScoreRequest::new(1, FrameSelector::Index(1), ScoreMode::Parts, 1, cells).with_cover_only(1);
+        let want = scores(&mut service, &ring, &counted);
+        let classified = counted.clone().with_filled_share(0.4);
+        let got = scores(&mut service, &ring, &classified);
+        assert_eq!(got, scores(&mut helped, &ring, &classified), "helpers classify as the scoring thread");
+        let class = |c: &PartCounts| ww_scoring::Coverage::of(c, 0.4);
+        let classes: Vec<_> = want.iter().map(class).collect();
+        assert_eq!(got.iter().map(class).collect::<Vec<_>>(), classes);
+        assert_eq!(got[17], PartCounts::default(), "an invalid cell is not seen");
+        let stand_ins = got.iter().zip(&want).filter(|(g, w)| g != w).count();
+        assert!(stand_ins > 1000, "{stand_ins} of 2000 cells were decided without their counts");
+        let unseen = classes.iter().filter(|&&c| c == ww_scoring::Coverage::Unseen).count();
+        assert!((10..1900).contains(&unseen), "{unseen} of 2000 cells out of view");
+    }
+
     #[cfg(target_os = "linux")]
     #[test]
     fn a_helper_thread_runs_at_idle_priority() {

@@ -1,6 +1,7 @@
 //! The fast scorer's pieces and the per-pixel reference on typical parts (forearm, upper arm,
 //! head) over a textured feature map, side by side; and an elbow round's particles with and
-//! without the repeated upper arm counted once a run.
+//! without the repeated upper arm counted once a run; and the hull probe's cells classified and
+//! counted.
 
 use std::path::Path;
 
@@ -68,6 +69,53 @@ fn bench(c: &mut Criterion) {
     }
     g.finish();
     elbow_round(c, &view, &maps);
+    probe_round(&view);
+}
+
+/// The hull probe's round: some 2200 cells of 100 mm around a person-sized blob of feature,
+/// classified (the boxes, counting only the undecided) and counted, alternating round by round.
+fn probe_round(view: &ww_model::camera::PinholeCamera) {
+    let (w, h) = (view.width_px as usize, view.height_px as usize);
+    let mut rng = Rng::new(5);
+    let person = |x: f64, y: f64| ((x - 160.0) / 45.0).powi(2) + ((y - 120.0) / 95.0).powi(2) < 1.0;
+    let feature: Vec<u8> = (0..w * h)
+        .map(|i| if person((i % w) as f64, (i / w) as f64) ^ (rng.uniform() < 0.02) { 128 } else { 0 })
+        .collect();
+    let mut maps = FeatureMaps::new(6, 1.0);
+    maps.build(&feature, w);
+    let cells: Vec<Ellipsoid> = (0..13 * 13 * 13)
+        .map(|k| Ellipsoid {
+            centre_mm: DVec3::new(-600.0, 700.0, 400.0)
+                + DVec3::new((k % 13) as f64, (k / 13 % 13) as f64, (k / 169) as f64) * 100.0,
+            semi_axes_mm: DVec3::splat(50.0),
+            rotation: DQuat::IDENTITY,
+        })
+        .collect();
+    let mut scorer = Scorer::new(view);
+    let decided = cells.iter().filter(|e| scorer.sphere_coverage(&maps, e, 0.4).is_some()).count();
+    let mut times = [Vec::new(), Vec::new()];
+    for _ in 0..200 {
+        let start = std::time::Instant::now();
+        for e in &cells {
+            std::hint::black_box(scorer.classify_part(&maps, e, 0.4));
+        }
+        times[0].push(start.elapsed().as_secs_f64() * 1e6);
+        let start = std::time::Instant::now();
+        for e in &cells {
+            std::hint::black_box(scorer.cover_part(&maps, e));
+        }
+        times[1].push(start.elapsed().as_secs_f64() * 1e6);
+    }
+    let [classified, counted] = times.map(|mut t| {
+        t.sort_by(f64::total_cmp);
+        t[t.len() / 2]
+    });
+    println!(
+        "probe_round_{}: classified {classified:.1} us, counted {counted:.1} us (medians of 200 alternating rounds): \
+         {:.2}x; the boxes decided {decided} cells",
+        cells.len(),
+        counted / classified
+    );
 }
 
 /// An elbow round's particles: the head and shoulders shared, the upper arm the same for runs

@@ -4,8 +4,10 @@
 //! prefix sums of the feature, the distance and the "matched" flag). Per particle and part:
 //! [`Scorer`] walks the rows the part's outline conic spans, counting inside and boundary runs
 //! with prefix lookups, so a part costs O(rows) instead of O(area); [`reference`] is the
-//! per-pixel definition it reproduces exactly.
+//! per-pixel definition it reproduces exactly. The hull probe's cells can be only classified
+//! ([`classify`]): most from two pixel boxes around their outline, the rest counted.
 
+pub mod classify;
 pub mod dt;
 pub mod maps;
 pub mod reference;
@@ -15,5 +17,6 @@ mod shared;
 #[cfg(test)]
 mod tests;
 
+pub use classify::Coverage;
 pub use maps::{DIST_SCALE, FeatureMaps};
 pub use score::Scorer;

@@ -64,9 +64,9 @@ impl PartSpans {
 /// Scores ellipsoids against one camera's maps; reuses its buffers across calls.
 #[derive(Debug, Clone)]
 pub struct Scorer {
-    camera_from_world: DMat4,
+    pub(crate) camera_from_world: DMat4,
     world_from_camera_t: DMat4,
-    k_inverse: DMat3,
+    pub(crate) k_inverse: DMat3,
     parts: Vec<PartSpans>,
     shared: SharedParts,
     runs: Vec<(i32, i32)>,

@@ -1,8 +1,8 @@
 //! One particle-filter step (transition, weights, estimate by the heaviest cluster,
 //! systematic resampling) for the root's filter at 250 to 2000 particles, with synthetic
 //! scores peaked at a moving head: the filter's own cost beside the scoring rounds it feeds.
-//! And an elbow filter's clustering, by the bones' directions worked out once a particle
-//! against the rotations applied at every comparison, side by side.
+//! And an elbow filter's clustering from the bones' directions, the seeds compared by the
+//! angles' cosines against the angles themselves, side by side.
 
 use std::time::Instant;
 
@@ -44,9 +44,10 @@ fn bench(c: &mut Criterion) {
     clustering();
 }
 
-/// 1000 elbow swings around three poses, weighted toward one, clustered by keys (the bone
-/// directions once a particle) and by states (two rotations each comparison), alternating;
-/// the same members both ways, and the ratio of the medians printed.
+/// 1000 elbow swings around three poses, weighted toward one, clustered from their keys (the
+/// bone directions once a particle) with the seeds compared by the angles' cosines
+/// (`Space::key_within`) and by the angles themselves (`acos`), alternating; the same members
+/// both ways, and the ratio of the medians printed.
 fn clustering() {
     let limits = JointLimits::from_config(&JointLimitsConfig::default()).expect("the default joint limits");
     let space = SwingSpace { limit: limits.left_elbow, rest: Side::Left.rest_direction() };
@@ -54,28 +55,35 @@ fn clustering() {
     let poses: Vec<_> = (0..3).map(|_| space.random(&mut rng)).collect();
     let swings: Vec<_> = (0..1000).map(|i| space.near(&poses[i % 3], &mut rng)).collect();
     let weights: Vec<f64> = (0..1000).map(|i| if i % 3 == 0 { 2.0 } else { 1.0 } * rng.uniform()).collect();
-    let (mut scratch, mut by_keys, mut by_states, mut keys) = (ClusterScratch::default(), vec![], vec![], vec![]);
+    let (mut scratch, mut by_cosine, mut by_angle, mut keys) = (ClusterScratch::default(), vec![], vec![], vec![]);
     let radius = space.cluster_radius();
     let mut times = [Vec::new(), Vec::new()];
     for _ in 0..300 {
         let t = Instant::now();
         keys.clear();
         keys.extend(swings.iter().map(|q| space.key(q)));
-        heaviest_cluster(&weights, |a, b| space.key_distance(&keys[a], &keys[b]), radius, &mut scratch, &mut by_keys);
+        heaviest_cluster(&weights, |a, b| space.key_within(&keys[a], &keys[b], radius), &mut scratch, &mut by_cosine);
         times[0].push(t.elapsed().as_secs_f64() * 1e6);
         let t = Instant::now();
-        heaviest_cluster(&weights, |a, b| space.distance(&swings[a], &swings[b]), radius, &mut scratch, &mut by_states);
+        keys.clear();
+        keys.extend(swings.iter().map(|q| space.key(q)));
+        heaviest_cluster(
+            &weights,
+            |a, b| space.key_distance(&keys[a], &keys[b]) <= radius,
+            &mut scratch,
+            &mut by_angle,
+        );
         times[1].push(t.elapsed().as_secs_f64() * 1e6);
     }
-    assert_eq!(by_keys, by_states, "the same cluster both ways");
-    let [keyed, rotated] = times.map(|mut t| {
+    assert_eq!(by_cosine, by_angle, "the same cluster both ways");
+    let [cosine, angle] = times.map(|mut t| {
         t.sort_by(f64::total_cmp);
         t[t.len() / 2]
     });
     println!(
-        "clustering 1000 elbow swings ({} in the heaviest cluster): by keys {keyed:.1} us, by states {rotated:.1} us: {:.2}x",
-        by_keys.len(),
-        rotated / keyed
+        "clustering 1000 elbow swings ({} in the heaviest cluster): by cosines {cosine:.1} us, by angles {angle:.1} us: {:.2}x",
+        by_cosine.len(),
+        angle / cosine
     );
 }
 

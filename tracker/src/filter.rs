@@ -54,6 +54,11 @@ pub trait Space {
     fn key(&self, s: &Self::State) -> Self::Key;
     /// The distance of two states from their keys.
     fn key_distance(&self, a: &Self::Key, b: &Self::Key) -> f64;
+    /// Whether two keys are within `radius`: `key_distance(a, b) <= radius`, the same answer
+    /// (a space may find it without the whole distance).
+    fn key_within(&self, a: &Self::Key, b: &Self::Key, radius: f64) -> bool {
+        self.key_distance(a, b) <= radius
+    }
     /// A distance for clustering.
     fn distance(&self, a: &Self::State, b: &Self::State) -> f64 {
         self.key_distance(&self.key(a), &self.key(b))
@@ -357,10 +362,10 @@ impl<S: Space> Filter<S> {
                 self.keys.clear();
                 self.keys.extend(self.particles.iter().map(|p| space.key(p)));
                 let keys = &self.keys;
+                let radius = space.cluster_radius();
                 heaviest_cluster(
                     estimate_weights,
-                    |a, b| space.key_distance(&keys[a], &keys[b]),
-                    space.cluster_radius(),
+                    |a, b| space.key_within(&keys[a], &keys[b], radius),
                     &mut self.cluster,
                     &mut self.members,
                 );

@@ -20,8 +20,9 @@ use ww_model::wire::WireEllipsoid;
 
 use crate::round::Round;
 
-/// Share of a probe sphere's projected pixels that must be feature in every camera seeing it.
-const FILLED_SHARE: f64 = 0.4;
+/// Share of a probe sphere's projected pixels that must be feature in every camera seeing it
+/// (the agents classify the cells against it: `ScoreRequest::filled_share`).
+pub(crate) const FILLED_SHARE: f64 = 0.4;
 /// Cameras that must see a cell (fewer when fewer answer): two views fix a point.
 const VIEWS_NEEDED: usize = 2;
 /// Half the trunk's breadth and depth as fractions of the height: a chest is about 0.18 H

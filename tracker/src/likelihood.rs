@@ -13,6 +13,13 @@
 use ww_model::config::{Interior, LikelihoodConfig};
 use ww_model::wire::{BodyCounts, PartCounts};
 
+/// `x^w`, a weight of 1 (the shipped booth's edge and overlap weights) as `x` itself: what
+/// `powf` returns for it (the exact result is representable), without the call.
+#[inline]
+pub(crate) fn weighted(x: f64, w: f64) -> f64 {
+    if w == 1.0 { x } else { x.powf(w) }
+}
+
 /// Counts pooled over cameras (and parts).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct Pooled {
@@ -80,7 +87,7 @@ impl Pooled {
             Interior::Empty => 0.0,
             Interior::Filled => filled,
         };
-        edge.powf(cfg.edge_weight) * interior.powf(cfg.interior_weight)
+        weighted(edge, cfg.edge_weight) * weighted(interior, cfg.interior_weight)
     }
 
     /// How well the projected body and the feature region overlap: intersection over union,
@@ -95,7 +102,7 @@ impl Pooled {
     /// The whole-body score in 0..1: the part terms times `L_body`.
     pub fn body_score(&self, cfg: &LikelihoodConfig) -> f64 {
         let body = if self.feature_total > 0 { self.body_feature as f64 / self.feature_total as f64 } else { 0.0 };
-        self.score(cfg) * body.powf(cfg.body_weight)
+        self.score(cfg) * weighted(body, cfg.body_weight)
     }
 }
 
@@ -117,6 +124,16 @@ pub fn weights(scores: &[f64], beta: f64, out: &mut Vec<f64>) -> f64 {
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
+
+    #[test]
+    fn a_weight_of_one_is_the_power_to_the_bit() {
+        let mut rng = ww_model::rng::Rng::new(3);
+        let xs = (0..100_000).map(|k| if k % 2 == 0 { rng.uniform() } else { rng.range(0.0, 1e6) });
+        for x in xs.chain([0.0, -0.0, 1.0, f64::MIN_POSITIVE, 5e-324, f64::MAX]) {
+            assert_eq!(weighted(x, 1.0).to_bits(), x.powf(1.0).to_bits(), "{x:e}");
+            assert_eq!(weighted(x, 0.5).to_bits(), x.powf(0.5).to_bits(), "{x:e}");
+        }
+    }
 
     /// A projected part's counts (test data for the scorers of other modules too).
     pub(crate) fn counts(boundary: u32, matched: u32, inside: u32, inside_feature: u32) -> PartCounts {

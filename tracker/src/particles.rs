@@ -45,11 +45,10 @@ pub struct ClusterScratch {
 }
 
 /// Clusters particles around local maxima (heaviest first; a particle joins the first cluster
-/// whose seed is within `radius`), returning the member indices of the heaviest cluster.
+/// whose seed it is `within`, seed first), returning the member indices of the heaviest cluster.
 pub fn heaviest_cluster(
     weights: &[f64],
-    distance: impl Fn(usize, usize) -> f64,
-    radius: f64,
+    within: impl Fn(usize, usize) -> bool,
     scratch: &mut ClusterScratch,
     out: &mut Vec<usize>,
 ) {
@@ -62,7 +61,7 @@ pub fn heaviest_cluster(
     member_of.clear();
     member_of.resize(weights.len(), usize::MAX);
     for &i in order.iter() {
-        match seeds.iter().position(|&(s, _)| distance(s, i) <= radius) {
+        match seeds.iter().position(|&(s, _)| within(s, i)) {
             Some(c) => {
                 seeds[c].1 += weights[i];
                 member_of[i] = c;
@@ -111,10 +110,10 @@ mod tests {
         let pos: [f64; 6] = [0.0, 10.0, 10.5, 9.5, 10.2, 9.8];
         let w = [0.3, 0.14, 0.14, 0.14, 0.14, 0.14];
         let (mut scratch, mut out) = (ClusterScratch::default(), Vec::new());
-        heaviest_cluster(&w, |a, b| (pos[a] - pos[b]).abs(), 2.0, &mut scratch, &mut out);
+        heaviest_cluster(&w, |a, b| (pos[a] - pos[b]).abs() <= 2.0, &mut scratch, &mut out);
         assert_eq!(out, [1, 2, 3, 4, 5]);
         // The buffers are reused: a second, smaller set gives its own answer.
-        heaviest_cluster(&w[..2], |a, b| (pos[a] - pos[b]).abs(), 2.0, &mut scratch, &mut out);
+        heaviest_cluster(&w[..2], |a, b| (pos[a] - pos[b]).abs() <= 2.0, &mut scratch, &mut out);
         assert_eq!(out, [0]);
     }
 }

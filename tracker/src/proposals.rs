@@ -11,7 +11,7 @@ use ww_model::rng::Rng;
 use ww_model::wire::WireEllipsoid;
 
 use crate::filter::Filter;
-use crate::hull::Hull;
+use crate::hull::{FILLED_SHARE, Hull};
 use crate::reach::{reach, toward_target};
 use crate::round::{Particles, Round};
 use crate::spaces::{ShoulderSpace, SwingSpace};
@@ -37,10 +37,10 @@ impl Proposals {
     }
 
     /// The hull probe's round on `torso` (the last frame's: it goes out with the root's round),
-    /// its cells read for their coverage only.
+    /// its cells only classified: seen or not, and filled or not.
     pub fn probe(&mut self, torso: &TorsoFrame, dims: &BodyDims) -> Particles<'_> {
         self.hull.push_cells(torso, dims, &mut self.ellipsoids);
-        Particles::parts(1, &self.ellipsoids).cover_only(1)
+        Particles::parts(1, &self.ellipsoids).cover_only(1).filled_share(FILLED_SHARE)
     }
 
     /// Reads the probe's `round`, finds the places the estimate `joints` (on this frame's

@@ -36,17 +36,20 @@ pub struct Particles<'a> {
     pub ellipsoids: &'a [WireEllipsoid],
     /// Own parts (a bit each) counted for their coverage only: their boundary is not read.
     pub cover_only: u16,
+    /// Set: the parts are only classified against this share of feature
+    /// (`ScoreRequest::filled_share`).
+    pub filled_share: Option<f64>,
 }
 
 impl<'a> Particles<'a> {
     /// Each part scored on its own.
     pub fn parts(parts_per_particle: u16, ellipsoids: &'a [WireEllipsoid]) -> Self {
-        Self { mode: ScoreMode::Parts, shared: &[], parts_per_particle, ellipsoids, cover_only: 0 }
+        Self { mode: ScoreMode::Parts, shared: &[], parts_per_particle, ellipsoids, cover_only: 0, filled_share: None }
     }
 
     /// A particle's parts scored together, after `shared`.
     pub fn whole(shared: &'a [WireEllipsoid], parts_per_particle: u16, ellipsoids: &'a [WireEllipsoid]) -> Self {
-        Self { mode: ScoreMode::WholeBody, shared, parts_per_particle, ellipsoids, cover_only: 0 }
+        Self { mode: ScoreMode::WholeBody, shared, parts_per_particle, ellipsoids, cover_only: 0, filled_share: None }
     }
 
     /// With own part `k` counted for its coverage only where bit `k` is set.
@@ -54,12 +57,22 @@ impl<'a> Particles<'a> {
         Self { cover_only, ..self }
     }
 
+    /// With the parts (each counted for its coverage only, in parts mode) only classified
+    /// against `share` of feature.
+    pub fn filled_share(self, share: f64) -> Self {
+        Self { filled_share: Some(share), ..self }
+    }
+
     /// The scoring request `id` for frame `frame`.
     pub fn request(&self, id: u64, frame: u64) -> ScoreRequest {
         let ellipsoids = self.ellipsoids.to_vec();
-        ScoreRequest::new(id, FrameSelector::Index(frame), self.mode, self.parts_per_particle, ellipsoids)
+        let req = ScoreRequest::new(id, FrameSelector::Index(frame), self.mode, self.parts_per_particle, ellipsoids)
             .with_shared(self.shared.to_vec())
-            .with_cover_only(self.cover_only)
+            .with_cover_only(self.cover_only);
+        match self.filled_share {
+            Some(share) => req.with_filled_share(share),
+            None => req,
+        }
     }
 }
 

@@ -4,7 +4,7 @@
 use ww_model::config::LikelihoodConfig;
 use ww_model::wire::PartCounts;
 
-use crate::likelihood::Pooled;
+use crate::likelihood::{Pooled, weighted};
 use crate::round::{CameraReply, Round};
 
 /// Ellipsoids per arm hypothesis: the upper arm and the forearm with hand. Every hypothesis of
@@ -66,7 +66,7 @@ pub(crate) fn arm_scores(
         for p in block {
             let relative = if best > 0.0 { p.overlap() / best } else { 0.0 };
             parts.push(p.score(&in_view));
-            out.push(p.score(lik) * relative.powf(lik.overlap_weight));
+            out.push(p.score(lik) * weighted(relative, lik.overlap_weight));
         }
         from += n;
     }
@@ -115,7 +115,7 @@ pub(crate) fn root_scores(
     }
     scores.clear();
     scores.extend(
-        pooled.iter().zip(above.iter()).map(|(p, a)| p.score(lik) * (1.0 - a.filled()).powf(lik.root_above_weight)),
+        pooled.iter().zip(above.iter()).map(|(p, a)| p.score(lik) * weighted(1.0 - a.filled(), lik.root_above_weight)),
     );
 }
 

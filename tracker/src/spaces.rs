@@ -278,12 +278,38 @@ impl Space for SwingSpace {
         a.angle_between(*b)
     }
 
+    fn key_within(&self, a: &DVec3, b: &DVec3, radius: f64) -> bool {
+        angle_within_by_cosine(a, b, radius).unwrap_or_else(|| self.key_distance(a, b) <= radius)
+    }
+
     fn cluster_radius(&self) -> f64 {
         12f64.to_radians()
     }
 
     fn mean(&self, states: &[DQuat], weights: &[f64], members: &[usize]) -> DQuat {
         mean_swing(|i| states[i], weights, members)
+    }
+}
+
+/// Whether `a.angle_between(b) <= radius` (as `acos` gives it) from the angle's cosine alone,
+/// when the cosine lies clear of `cos(radius)`'s bounds `1 - r^2/2 <= cos r <= 1 - r^2/2 + r^4/24`
+/// (None: within a hair of them, or not a number; the caller takes the angle). The slack, 1e-12,
+/// is far beyond the rounding of the cosine, the bounds and `acos`, so the answer is the angle's.
+fn angle_within_by_cosine(a: &DVec3, b: &DVec3, radius: f64) -> Option<bool> {
+    const SLACK: f64 = 1e-12;
+    if radius < 0.0 {
+        return Some(false);
+    }
+    // The cosine as `angle_between` computes it.
+    let cos = a.dot(*b) / (a.length_squared() * b.length_squared()).sqrt();
+    let r2 = radius * radius;
+    let lower = 1.0 - 0.5 * r2;
+    if cos >= lower + r2 * r2 / 24.0 + SLACK {
+        Some(true)
+    } else if cos <= lower - SLACK {
+        Some(false)
+    } else {
+        None
     }
 }
 
@@ -376,6 +402,13 @@ impl Space for ShoulderSpace {
     fn key_distance(&self, a: &(DVec3, DVec3), b: &(DVec3, DVec3)) -> f64 {
         // 50 mm of the joint's place weighs as much as 10 degrees of swing.
         self.swing.key_distance(&a.0, &b.0) + a.1.distance(b.1) / 290.0
+    }
+
+    fn key_within(&self, a: &(DVec3, DVec3), b: &(DVec3, DVec3), radius: f64) -> bool {
+        // The swing's angle within what the offset leaves of the radius (the sum's rounding is
+        // far inside the cosine's slack).
+        let left = radius - a.1.distance(b.1) / 290.0;
+        angle_within_by_cosine(&a.0, &b.0, left).unwrap_or_else(|| self.key_distance(a, b) <= radius)
     }
 
     fn cluster_radius(&self) -> f64 {
@@ -547,6 +580,40 @@ mod tests {
         let limits = JointLimits::from_config(&JointLimitsConfig::default()).unwrap();
         let swing = SwingSpace { limit: limits.left_shoulder, rest: Side::Left.rest_direction() };
         (swing, ShoulderSpace { swing, offset })
+    }
+
+    #[test]
+    fn keys_within_the_radius_answer_as_their_distances_do() {
+        let (swing, shoulder) = spaces(true);
+        let mut rng = Rng::new(17);
+        let (mut decided, mut typical, mut pairs, mut inside) = (0, 0, 0, 0);
+        for k in 0..40_000 {
+            let a = rng.rotation() * DVec3::Y;
+            // Pairs at any angle, and pairs a hair either side of the radius.
+            let radius = if k % 2 == 0 { swing.cluster_radius() } else { rng.range(0.0, 3.5) };
+            let angle = match k % 3 {
+                0 => rng.range(0.0, std::f64::consts::PI),
+                _ => radius + rng.range(-1e-9, 1e-9) * if k % 5 == 0 { 1.0 } else { 1e-6 },
+            };
+            let axis = a.any_orthonormal_vector();
+            let b = DQuat::from_axis_angle(axis, angle) * a * rng.range(0.5, 2.0);
+            let want = swing.key_distance(&a, &b) <= radius;
+            assert_eq!(swing.key_within(&a, &b, radius), want, "{a} {b} radius {radius}");
+            // At the clustering radius and any angle: what the filters compare.
+            if k % 6 == 0 {
+                decided += usize::from(angle_within_by_cosine(&a, &b, radius).is_some());
+                typical += 1;
+            }
+            inside += usize::from(want);
+            pairs += 1;
+            let offsets =
+                (rng.rotation() * DVec3::X * rng.range(0.0, 80.0), rng.rotation() * DVec3::Z * rng.range(0.0, 80.0));
+            let (ka, kb) = ((a, offsets.0), (b, offsets.1));
+            let want = shoulder.key_distance(&ka, &kb) <= radius;
+            assert_eq!(shoulder.key_within(&ka, &kb, radius), want, "{ka:?} {kb:?} radius {radius}");
+        }
+        assert!(inside * 4 > pairs && inside * 4 < pairs * 3, "{inside} of {pairs} within");
+        assert!(decided * 100 >= typical * 99, "the cosine decided {decided} of {typical}");
     }
 
     #[test]

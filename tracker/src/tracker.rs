@@ -17,7 +17,7 @@ pub use crate::round::{CameraReply, Particles, Round, Transport};
 use crate::clearance::{ArmCapsules, arm_capsules, clearance};
 use crate::filter::{Estimate, Filter, Regime};
 use crate::lengths::Lengths;
-use crate::likelihood::Pooled;
+use crate::likelihood::{Pooled, weighted};
 use crate::proposals::Proposals;
 use crate::scores::{
     ARM_PARTS, ROOT_ABOVE, add_prior, add_yaw_prior, arm_scores, candidate_scores, pool, pool_arms, root_parts,
@@ -482,7 +482,7 @@ impl Tracker {
             let side = if k < left { Side::Left } else { Side::Right };
             let c = clearance(arm, &estimates[side.other().index()]);
             if c < 1.0 {
-                *score *= c.powf(w);
+                *score *= weighted(c, w);
             }
         }
     }

@@ -17,8 +17,9 @@ use thiserror::Error;
 
 /// Version of every postcard payload defined here (2: part counts carry the occluded
 /// boundary; 3: score requests carry shared parts once; 4: coverage-only parts; 5: the
-/// scoring round's ellipsoids and counts as fixed-width records).
-pub const WIRE_VERSION: u16 = 5;
+/// scoring round's ellipsoids and counts as fixed-width records; 6: parts only classified
+/// against a share of feature).
+pub const WIRE_VERSION: u16 = 6;
 /// Largest frame side accepted from the wire, pixels.
 pub const MAX_FRAME_SIDE: u32 = 8192;
 

@@ -115,6 +115,13 @@ pub struct ScoreRequest {
     /// (`projected`, `inside`, `inside_feature`; the boundary counts are zero and cost nothing).
     /// For parts whose outline nobody reads: the hull probe's cells, the space above the head.
     pub cover_only: u16,
+    /// Set: the parts (every one counted for its coverage only, in parts mode) are only
+    /// classified against this share of feature, as the hull probe reads them: not seen
+    /// (`inside == 0`), seen and filled (`inside_feature >= share * inside`, in f64), or seen
+    /// and not. A part's counts are then its exact counts or, where the agent decided without
+    /// counting, stand-ins that classify the same: zeros (not seen), `inside = 1` with
+    /// `inside_feature = 1` (filled) or `0` (not).
+    pub filled_share: Option<f64>,
 }
 
 impl ScoreRequest {
@@ -135,12 +142,19 @@ impl ScoreRequest {
             parts_per_particle,
             ellipsoids,
             cover_only: 0,
+            filled_share: None,
         }
     }
 
     /// With the own parts of `cover_only`'s bits counted for their coverage only.
     pub fn with_cover_only(mut self, cover_only: u16) -> Self {
         self.cover_only = cover_only;
+        self
+    }
+
+    /// With the parts only classified against `share` of feature (see [`Self::filled_share`]).
+    pub fn with_filled_share(mut self, share: f64) -> Self {
+        self.filled_share = Some(share);
         self
     }
 
@@ -179,6 +193,16 @@ impl ScoreRequest {
         }
         if !r.shared.is_empty() && r.mode == ScoreMode::Parts {
             return size(format!("{} shared parts in parts mode (they only count in whole-body mode)", r.shared.len()));
+        }
+        if let Some(share) = r.filled_share {
+            let every_part = if ppp == 16 { u16::MAX } else { (1 << ppp) - 1 };
+            if !(0.0..=1.0).contains(&share) || r.mode != ScoreMode::Parts || r.cover_only != every_part {
+                return size(format!(
+                    "filled_share {share} needs a share from 0 to 1, parts mode and every part counted for its \
+                     coverage only (cover_only {:#06x}, {ppp} parts)",
+                    r.cover_only
+                ));
+            }
         }
         Ok(r)
     }
@@ -394,6 +418,32 @@ mod tests {
         assert_eq!(ScoreReply::decode(&rep.encode()).unwrap(), rep);
         let bad = WireEllipsoid { semi_axes_mm: [0.0, 1.0, 1.0], ..w };
         assert!(bad.to_ellipsoid().is_none());
+    }
+
+    #[test]
+    fn a_filled_share_needs_every_part_counted_for_its_coverage_in_parts_mode() {
+        let w =
+            WireEllipsoid { centre_mm: [0.0, 1.0, 2.0], semi_axes_mm: [50.0; 3], rotation_xyzw: [0.0, 0.0, 0.0, 1.0] };
+        let cells = |ppp: u16, cover_only: u16| {
+            ScoreRequest::new(9, FrameSelector::Latest, ScoreMode::Parts, ppp, vec![w; 6]).with_cover_only(cover_only)
+        };
+        let probe = cells(1, 1).with_filled_share(0.4);
+        assert_eq!(ScoreRequest::decode(&probe.encode()).unwrap().filled_share, Some(0.4));
+        assert_eq!(
+            ScoreRequest::decode(&cells(2, 0b11).with_filled_share(1.0).encode()).unwrap().filled_share,
+            Some(1.0)
+        );
+        let refused = [
+            cells(1, 0).with_filled_share(0.4),
+            cells(2, 0b01).with_filled_share(0.4),
+            cells(1, 1).with_filled_share(1.5),
+            cells(1, 1).with_filled_share(f64::NAN),
+            ScoreRequest { mode: ScoreMode::WholeBody, ..cells(1, 1).with_filled_share(0.4) },
+        ];
+        for req in refused {
+            let err = ScoreRequest::decode(&req.encode()).unwrap_err();
+            assert!(err.to_string().contains("needs a share from 0 to 1, parts mode and every part"), "{err}");
+        }
     }
 
     #[test]
