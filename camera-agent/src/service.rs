@@ -234,13 +234,13 @@ mod tests {
         let classified = counted.clone().with_filled_share(0.4);
         let got = scores(&mut service, &ring, &classified);
         assert_eq!(got, scores(&mut helped, &ring, &classified), "helpers classify as the scoring thread");
-        let class = |c: &PartCounts| ww_scoring::Coverage::of(c, 0.4);
+        let class = |c: &PartCounts| ww_model::wire::Coverage::of(c, 0.4);
         let classes: Vec<_> = want.iter().map(class).collect();
         assert_eq!(got.iter().map(class).collect::<Vec<_>>(), classes);
         assert_eq!(got[17], PartCounts::default(), "an invalid cell is not seen");
         let stand_ins = got.iter().zip(&want).filter(|(g, w)| g != w).count();
         assert!(stand_ins > 1000, "{stand_ins} of 2000 cells were decided without their counts");
-        let unseen = classes.iter().filter(|&&c| c == ww_scoring::Coverage::Unseen).count();
+        let unseen = classes.iter().filter(|&&c| c == ww_model::wire::Coverage::Unseen).count();
         assert!((10..1900).contains(&unseen), "{unseen} of 2000 cells out of view");
     }
 

@@ -6,7 +6,7 @@
 
 use glam::{DMat3, DVec3};
 use ww_model::quadric::{Conic, Ellipsoid, NEAR_PLANE_MM};
-use ww_model::wire::PartCounts;
+use ww_model::wire::{Coverage, PartCounts};
 
 use crate::maps::FeatureMaps;
 use crate::score::Scorer;
@@ -18,41 +18,6 @@ const MARGIN_PX: f64 = 1e-3;
 /// How far (mm) past the near plane a sphere must lie for the boxes, so that the exact path
 /// projects it too.
 const NEAR_MARGIN_MM: f64 = 1.0;
-
-/// A part's coverage class, as the hull probe reads its counts (tracker/src/hull.rs).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Coverage {
-    /// No pixel of it in the image.
-    Unseen,
-    /// Seen, with less than the share of its pixels feature.
-    Open,
-    /// Seen, at least the share of its pixels feature.
-    Filled,
-}
-
-impl Coverage {
-    /// The class of exact counts: seen when a pixel is inside, filled when
-    /// `inside_feature >= share * inside` (the probe's own test, in f64).
-    pub fn of(counts: &PartCounts, share: f64) -> Self {
-        if !counts.projected || counts.inside == 0 {
-            Self::Unseen
-        } else if f64::from(counts.inside_feature) < share * f64::from(counts.inside) {
-            Self::Open
-        } else {
-            Self::Filled
-        }
-    }
-
-    /// The smallest counts of this class (the wire's stand-ins, `ScoreRequest::filled_share`).
-    pub fn stand_in(self) -> PartCounts {
-        let (projected, inside, inside_feature) = match self {
-            Self::Unseen => (false, 0, 0),
-            Self::Open => (true, 1, 0),
-            Self::Filled => (true, 1, 1),
-        };
-        PartCounts { projected, inside, inside_feature, ..PartCounts::default() }
-    }
-}
 
 /// Image pixels in columns `x0..=x1` and rows `y0..=y1` (already clipped; empty when reversed).
 #[derive(Debug, Clone, Copy)]
@@ -168,7 +133,8 @@ mod tests {
     use ww_model::quadric::Ellipsoid;
     use ww_model::rng::Rng;
 
-    use super::Coverage;
+    use ww_model::wire::Coverage;
+
     use crate::{FeatureMaps, Scorer};
 
     /// A feature image of filled discs and speckle, as a silhouette plugin's output.

@@ -17,6 +17,5 @@ mod shared;
 #[cfg(test)]
 mod tests;
 
-pub use classify::Coverage;
 pub use maps::{DIST_SCALE, FeatureMaps};
 pub use score::Scorer;

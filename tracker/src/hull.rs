@@ -16,7 +16,7 @@
 use glam::DVec3;
 use ww_model::body::{BodyDims, Joints, Side, TorsoFrame};
 use ww_model::quadric::Ellipsoid;
-use ww_model::wire::WireEllipsoid;
+use ww_model::wire::{Coverage, WireEllipsoid};
 
 use crate::round::Round;
 
@@ -130,14 +130,11 @@ impl Hull {
         self.occupied.extend((0..n).map(|i| {
             let mut seen = 0;
             for s in replies() {
-                let c = &s.parts[i];
-                if !c.projected || c.inside == 0 {
-                    continue;
+                match Coverage::of(&s.parts[i], FILLED_SHARE) {
+                    Coverage::Unseen => {}
+                    Coverage::Open => return false,
+                    Coverage::Filled => seen += 1,
                 }
-                if f64::from(c.inside_feature) < FILLED_SHARE * f64::from(c.inside) {
-                    return false;
-                }
-                seen += 1;
             }
             seen >= needed
         }));

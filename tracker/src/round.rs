@@ -69,10 +69,7 @@ impl<'a> Particles<'a> {
         let req = ScoreRequest::new(id, FrameSelector::Index(frame), self.mode, self.parts_per_particle, ellipsoids)
             .with_shared(self.shared.to_vec())
             .with_cover_only(self.cover_only);
-        match self.filled_share {
-            Some(share) => req.with_filled_share(share),
-            None => req,
-        }
+        ScoreRequest { filled_share: self.filled_share, ..req }
     }
 }
 

@@ -9,7 +9,8 @@ mod score;
 
 pub use feature::FeatureFrame;
 pub use score::{
-    BodyCounts, FrameSelector, PartCounts, ScoreError, ScoreMode, ScoreReply, ScoreRequest, Scores, WireEllipsoid,
+    BodyCounts, Coverage, FrameSelector, PartCounts, ScoreError, ScoreMode, ScoreReply, ScoreRequest, Scores,
+    WireEllipsoid,
 };
 
 use serde::{Deserialize, Serialize};

@@ -116,7 +116,7 @@ pub struct ScoreRequest {
     /// For parts whose outline nobody reads: the hull probe's cells, the space above the head.
     pub cover_only: u16,
     /// Set: the parts (every one counted for its coverage only, in parts mode) are only
-    /// classified against this share of feature, as the hull probe reads them: not seen
+    /// classified against this share of feature ([`Coverage`]), as the hull probe reads them: not seen
     /// (`inside == 0`), seen and filled (`inside_feature >= share * inside`, in f64), or seen
     /// and not. A part's counts are then its exact counts or, where the agent decided without
     /// counting, stand-ins that classify the same: zeros (not seen), `inside = 1` with
@@ -265,6 +265,42 @@ impl Record for PartCounts {
             boundary_dist_sum: u(4),
             boundary_occluded: u(5),
         })
+    }
+}
+
+/// A part's coverage class against a share of feature: how the hull probe reads a cell's counts
+/// (tracker/src/hull.rs), and what a request with [`ScoreRequest::filled_share`] asks for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Coverage {
+    /// No pixel of it in the image.
+    Unseen,
+    /// Seen, with less than the share of its pixels feature.
+    Open,
+    /// Seen, at least the share of its pixels feature.
+    Filled,
+}
+
+impl Coverage {
+    /// The class of exact counts: seen when a pixel is inside, filled when
+    /// `inside_feature >= share * inside` (the probe's own test, in f64).
+    pub fn of(counts: &PartCounts, share: f64) -> Self {
+        if !counts.projected || counts.inside == 0 {
+            Self::Unseen
+        } else if f64::from(counts.inside_feature) < share * f64::from(counts.inside) {
+            Self::Open
+        } else {
+            Self::Filled
+        }
+    }
+
+    /// The smallest counts of this class (the stand-ins of [`ScoreRequest::filled_share`]).
+    pub fn stand_in(self) -> PartCounts {
+        let (projected, inside, inside_feature) = match self {
+            Self::Unseen => (false, 0, 0),
+            Self::Open => (true, 1, 0),
+            Self::Filled => (true, 1, 1),
+        };
+        PartCounts { projected, inside, inside_feature, ..PartCounts::default() }
     }
 }
 
