@@ -12,6 +12,8 @@ use ww_model::wire::{RawFrame, ScoreReply};
 use ww_scoring::Scorer;
 use ww_tracker::tracker::{CameraReply, Particles, Round, Transport};
 
+use crate::budget::{Ledger, RoundKind, charge};
+
 /// One camera's agent, in process.
 #[derive(Debug)]
 pub struct LocalCamera {
@@ -20,12 +22,15 @@ pub struct LocalCamera {
     pipeline: Pipeline,
     ring: RwLock<Ring>,
     service: ScoringService,
+    /// The CPU its threads spent on its work so far.
+    pub cpu: Ledger,
 }
 
 impl LocalCamera {
     /// Runs one raw frame through the pipeline into the ring.
     pub fn process(&mut self, raw: &RawFrame) {
-        if let Ok((frame, _)) = self.pipeline.process(raw) {
+        let processed = charge(&mut self.cpu.features_s, || self.pipeline.process(raw));
+        if let Ok((frame, _)) = processed {
             let evicted = self.ring.write().unwrap_or_else(|e| e.into_inner()).push(Arc::new(frame));
             if let Some(old) = evicted {
                 self.pipeline.recycle(old);
@@ -38,8 +43,11 @@ impl LocalCamera {
         self.pipeline.stage_ref().info().name.clone()
     }
 
-    fn score(&mut self, request: &[u8]) -> ScoreReply {
-        self.service.handle(request, &self.ring)
+    fn score(&mut self, request: &[u8], kind: RoundKind) -> ScoreReply {
+        let mut seconds = 0.0;
+        let reply = charge(&mut seconds, || self.service.handle(request, &self.ring));
+        self.cpu.add_round(kind, seconds);
+        reply
     }
 }
 
@@ -82,9 +90,19 @@ impl LocalAgents {
                 pipeline,
                 ring: RwLock::new(Ring::new(cfg.ring_frames)),
                 service: ScoringService::new(&cam.name, Scorer::new(&view), cfg.max_particles),
+                cpu: Ledger::default(),
             });
         }
         Ok(Self { cameras, next_id: 1, muted: Vec::new() })
+    }
+
+    /// The CPU every camera's threads spent so far.
+    pub fn cpu(&self) -> Ledger {
+        let mut all = Ledger::default();
+        for c in &self.cameras {
+            all.add(&c.cpu);
+        }
+        all
     }
 }
 
@@ -93,6 +111,7 @@ impl Transport for LocalAgents {
         let id = self.next_id;
         self.next_id += 1;
         let bytes = particles.request(id, frame).encode();
+        let kind = RoundKind::of(&particles);
         let muted = self.muted.clone();
         let replies: Vec<(String, std::thread::Result<ScoreReply>)> = std::thread::scope(|s| {
             let handles: Vec<_> = self
@@ -101,7 +120,7 @@ impl Transport for LocalAgents {
                 .filter(|c| !muted.contains(&c.name))
                 .map(|c| {
                     let bytes = &bytes;
-                    (c.name.clone(), s.spawn(move || c.score(bytes)))
+                    (c.name.clone(), s.spawn(move || c.score(bytes, kind)))
                 })
                 .collect();
             handles.into_iter().map(|(name, h)| (name, h.join())).collect()

@@ -11,6 +11,7 @@ use ww_model::wire::{PixelFormat, RawFrame};
 use ww_sim::{Sim, SimError, SimScratch};
 use ww_tracker::tracker::Tracker;
 
+use crate::budget::{Ledger, charge};
 use crate::local::LocalAgents;
 use crate::metrics::{FrameErrors, Summary, frame_errors};
 
@@ -57,6 +58,8 @@ pub struct EvalRun {
     pub summary: Summary,
     /// Every frame's errors.
     pub errors: Vec<FrameErrors>,
+    /// Every frame's CPU by stage (the booth's rendering not counted).
+    pub cpu: Vec<Ledger>,
 }
 
 /// The booth with the options applied.
@@ -97,9 +100,11 @@ pub fn evaluate(booth: &Booth, scenario: &Path, opts: &EvalOptions) -> Result<Ev
     let start = Instant::now();
     let mut tracker_s = 0.0;
     let mut errors = Vec::with_capacity(n as usize);
+    let mut cpu = Vec::with_capacity(n as usize);
     let mut last_progress = Instant::now();
     let terminal = std::io::IsTerminal::is_terminal(&std::io::stderr());
     for k in 0..PRELUDE_FRAMES + n {
+        let before = agents.cpu();
         let (scenario_frame, with_person) = if k < PRELUDE_FRAMES { (0, false) } else { (k - PRELUDE_FRAMES, true) };
         // Every camera renders and runs its pipeline on its own thread.
         std::thread::scope(|s| {
@@ -118,8 +123,10 @@ pub fn evaluate(booth: &Booth, scenario: &Path, opts: &EvalOptions) -> Result<Ev
             continue;
         }
         let t = Instant::now();
-        let estimate = tracker.step(k, &mut agents);
+        let mut step_cpu_s = 0.0;
+        let estimate = charge(&mut step_cpu_s, || tracker.step(k, &mut agents));
         tracker_s += t.elapsed().as_secs_f64();
+        cpu.push(Ledger { tracker_s: step_cpu_s, ..agents.cpu().since(&before) });
         let truth = sim.truth(scenario_frame);
         errors.push(frame_errors(
             scenario_frame,
@@ -173,5 +180,5 @@ pub fn evaluate(booth: &Booth, scenario: &Path, opts: &EvalOptions) -> Result<Ev
         (dims.height_mm, [dims.upper_arm_mm, dims.forearm_mm]),
         [truth_dims.upper_arm_mm, truth_dims.forearm_mm],
     );
-    Ok(EvalRun { summary, errors })
+    Ok(EvalRun { summary, errors, cpu })
 }

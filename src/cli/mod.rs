@@ -20,6 +20,7 @@ mod bench;
 mod camera;
 mod demo;
 mod eval;
+mod machine;
 mod plugin;
 mod router;
 mod sim;
