@@ -101,21 +101,18 @@ impl Ledger {
 }
 
 /// The calling thread's CPU time so far, seconds (None where the system has no such clock).
-pub fn thread_cpu_s() -> Option<f64> {
-    thread_cpu()
-}
-
 #[cfg(unix)]
 #[allow(unsafe_code)]
-fn thread_cpu() -> Option<f64> {
+pub fn thread_cpu_s() -> Option<f64> {
     let mut ts = libc::timespec { tv_sec: 0, tv_nsec: 0 };
     // SAFETY: `ts` is a valid timespec for the call to write; the clock id is a constant.
     let ok = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) } == 0;
     ok.then_some(ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9)
 }
 
+/// The calling thread's CPU time so far, seconds (None where the system has no such clock).
 #[cfg(not(unix))]
-fn thread_cpu() -> Option<f64> {
+pub fn thread_cpu_s() -> Option<f64> {
     None
 }
 

@@ -67,12 +67,8 @@ mod tests {
     #[test]
     fn this_machine_counts_forward() {
         let Some(a) = CpuTicks::read() else { return };
-        let mut x = 0u64;
-        for i in 0..20_000_000u64 {
-            x = x.wrapping_mul(31).wrapping_add(i);
-        }
-        assert_ne!(x, 1);
         let b = CpuTicks::read().unwrap();
+        assert!(a.total > 0 && a.busy <= a.total, "{a:?}");
         assert!(b.total >= a.total && b.busy >= a.busy, "{a:?} then {b:?}");
     }
 }
